@@ -5,8 +5,10 @@ PLY collision mesh makes the parser fail ("MakeConvexHull only applies to .obj, 
 meshes"). Visual meshes of those formats register silently (the renderers skip them). Most
 published URDFs use STL collision meshes, so the simulated plant loads a rewritten copy of the
 model: STL collision meshes converted to OBJ, other unusable collision meshes and references to
-missing files dropped, every remaining mesh reference made an absolute file:// URI. The user's
-files are never written; converted meshes live in a temporary folder for the life of the process.
+missing files dropped, every remaining mesh reference made an absolute file:// URI. Everything
+else in the file, `drake:` tags and namespace declarations included, is kept as written
+(`diagrams/model_xml.py`). The user's files are never written; converted meshes live in a
+temporary folder for the life of the process.
 """
 
 from __future__ import annotations
@@ -17,9 +19,10 @@ import logging
 import pathlib
 import shutil
 import tempfile
-import xml.etree.ElementTree as ElementTree
 
 import numpy as np
+
+from diagrams import model_xml
 
 log = logging.getLogger("opspace")
 
@@ -97,9 +100,9 @@ def _mesh_reference(element):
     return (uri, None) if uri is not None and uri.text else None
 
 
-def needs_rewrite(model_path: pathlib.Path, package_map) -> bool:
-    """Whether SceneGraph would reject some geometry of the model file as it stands."""
-    root = ElementTree.parse(model_path).getroot()
+def needs_rewrite(model_path: pathlib.Path, package_map, root=None) -> bool:
+    """Whether SceneGraph would reject some geometry of the model file (or of its parsed `root`)."""
+    root = model_xml.parse(model_path).getroot() if root is None else root
     for role in ("collision", "visual"):
         for element in root.iter(role):
             reference = _mesh_reference(element)
@@ -115,10 +118,8 @@ def needs_rewrite(model_path: pathlib.Path, package_map) -> bool:
     return False
 
 
-def rewrite_for_scene_graph(model_path: pathlib.Path, package_map) -> pathlib.Path:
-    """Writes a copy of the model whose geometry SceneGraph accepts; returns its path."""
-    tree = ElementTree.parse(model_path)
-    root = tree.getroot()
+def rewrite_geometry(root, model_path: pathlib.Path, package_map) -> None:
+    """Makes the parsed model's geometry acceptable to SceneGraph, in place (see the module doc)."""
     converted, dropped = [], []
     for parent in list(root.iter()):
         for element in list(parent):
@@ -160,6 +161,45 @@ def rewrite_for_scene_graph(model_path: pathlib.Path, package_map) -> pathlib.Pa
             len(dropped),
             ", ".join(dropped[:4]) + (", ..." if len(dropped) > 4 else ""),
         )
-    copy = _cache() / f"{hashlib.sha1(str(model_path).encode()).hexdigest()[:12]}_{model_path.name}"
-    tree.write(copy, encoding="unicode")
+
+
+def make_references_absolute(root, model_path: pathlib.Path) -> None:
+    """Turns every relative mesh or include reference into an absolute file:// URI, in place.
+
+    A rewritten copy lives in another folder than the file it copies; `package://` and
+    `model://` references resolve through the package map and stay as they are.
+    """
+    for mesh in root.iter("mesh"):
+        if mesh.get("filename") is not None:
+            mesh.set("filename", _absolute(mesh.get("filename"), model_path))
+        uri = mesh.find("uri")
+        if uri is not None and uri.text:
+            uri.text = _absolute(uri.text, model_path)
+    for include in root.iter("include"):
+        uri = include.find("uri")
+        if uri is not None and uri.text:
+            uri.text = _absolute(uri.text, model_path)
+
+
+def _absolute(uri: str, model_path: pathlib.Path) -> str:
+    text = uri.strip()
+    if "://" in text:
+        return uri
+    path = pathlib.Path(text)
+    return (path if path.is_absolute() else (model_path.parent / path).resolve()).as_uri()
+
+
+def write_copy(tree, model_path: pathlib.Path, *, tag: str = "") -> pathlib.Path:
+    """Writes a rewritten model beside the converted meshes; returns its path."""
+    key = hashlib.sha1(f"{model_path}|{tag}".encode()).hexdigest()[:12]
+    copy = _cache() / f"{key}_{model_path.name}"
+    model_xml.write(tree, copy)
     return copy
+
+
+def rewrite_for_scene_graph(model_path: pathlib.Path, package_map) -> pathlib.Path:
+    """Writes a copy of the model whose geometry SceneGraph accepts; returns its path."""
+    tree = model_xml.parse(model_path)
+    rewrite_geometry(tree.getroot(), model_path, package_map)
+    make_references_absolute(tree.getroot(), model_path)
+    return write_copy(tree, model_path)

@@ -8,24 +8,31 @@ What it does to make an unedited description usable, each step logged:
 - joints without an actuator (a URDF without `<transmission>`) get one, with the effort limit the
   file states for the joint (`<limit effort>` in URDF, `<effort>` in SDFormat);
 - a model that is not welded to the world has its base frame (or root link) welded at X_WB;
+- a model that welds itself to the world (a URDF `world` link and a fixed joint to it) is placed by
+  X_WB all the same: its own world joints are replaced by welds at X_WB (logged, see `_place`);
+- a model that joins itself to the world through a moving joint is refused where X_WB or
+  base_frame would have to move it;
+- an SDFormat file that includes a URDF with a `world` link is refused with one line (Drake's
+  SDFormat parser stops the process on an internal check for it);
 - where SceneGraph cannot use a mesh (the simulated plant registers geometry; the controller
   model does not), the simulated plant loads a rewritten copy, see `diagrams/meshes.py`.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import pathlib
-import xml.etree.ElementTree as ElementTree
 
 import numpy as np
+from pydrake.math import RigidTransform
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 
 import models
-from diagrams import meshes
+from diagrams import meshes, model_xml
 from diagrams.scenario import GraspConfig, ObjectConfig, RobotConfig
 
 log = logging.getLogger("opspace")
@@ -73,10 +80,7 @@ def resolve_model_file(parser: Parser, file: str, setting: str = "robot") -> pat
 
 def stated_effort_limits(path: pathlib.Path, setting: str = "robot") -> dict[str, float]:
     """Joint name -> effort limit, as the URDF or SDFormat file states it (none when absent)."""
-    try:
-        root = ElementTree.parse(path).getroot()
-    except ElementTree.ParseError as error:
-        raise ValueError(f"{setting}.file={str(path)!r} is not valid XML: {error}") from None
+    root = read_model_xml(path, str(path), setting).getroot()
     limits = {}
     for joint in root.iter("joint"):
         name = joint.get("name")
@@ -97,6 +101,16 @@ def stated_effort_limits(path: pathlib.Path, setting: str = "robot") -> dict[str
     return limits
 
 
+def read_model_xml(path: pathlib.Path, name: str, setting: str = "robot"):
+    """The file's XML tree, prefixed tags as written; ValueError naming the setting when malformed."""
+    try:
+        return model_xml.parse(path)
+    except model_xml.ModelXmlError as error:
+        raise ValueError(f"{setting}.file={name!r} is not valid XML: {error}") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"{setting}.file={name!r} is not a text file") from None
+
+
 def add_robot(plant, config: RobotConfig, *, with_geometry: bool, setting: str = "robot") -> ModelInstanceIndex:
     """Adds the robot of `config` to the unfinalized `plant` and returns its model instance.
 
@@ -107,19 +121,25 @@ def add_robot(plant, config: RobotConfig, *, with_geometry: bool, setting: str =
     """
     parser = make_parser(plant, package_paths=config.package_paths, model_name_prefix=config.name, setting=setting)
     path = resolve_model_file(parser, config.file, setting)
-    try:
-        ElementTree.parse(path)
-    except ElementTree.ParseError as error:
-        raise ValueError(f"{setting}.file={config.file!r} is not valid XML: {error}") from None
-    if with_geometry:
-        instances = _load_with_geometry(parser, path, config.file, setting)
-    else:
-        instances = _parse(parser, path, config.file, setting)
+    tree = read_model_xml(path, config.file, setting)
+    _refuse_included_world_links(tree, path, parser.package_map(), config.file, setting)
+    placement = _world_placement(path, config, setting)
+    source = path
+    rewrite_geometry = with_geometry and meshes.needs_rewrite(path, parser.package_map(), tree.getroot())
+    if placement.replace or rewrite_geometry:
+        root = tree.getroot()
+        if placement.replace:
+            _drop_world_joints(root)
+        if rewrite_geometry:
+            meshes.rewrite_geometry(root, path, parser.package_map())
+        meshes.make_references_absolute(root, path)
+        source = meshes.write_copy(tree, path, tag=f"{placement.replace}{rewrite_geometry}")
+    instances = _parse(parser, source, config.file, setting)
     if len(instances) != 1:
         raise ValueError(f"{setting}.file={config.file!r} holds {len(instances)} models; give a file with one robot")
     instance = instances[0]
     _add_missing_actuators(plant, instance, config, path, setting)
-    _weld_base(plant, instance, config, setting)
+    _place(plant, instance, config, setting, placement)
     return instance
 
 
@@ -140,6 +160,123 @@ def _load_with_geometry(parser: Parser, path: pathlib.Path, name: str, setting: 
     if not meshes.needs_rewrite(path, parser.package_map()):
         return _parse(parser, path, name, setting)
     return _parse(parser, meshes.rewrite_for_scene_graph(path, parser.package_map()), name, setting)
+
+
+def _refuse_included_world_links(tree, path: pathlib.Path, package_map, name: str, setting: str, depth: int = 0):
+    """An SDFormat file that includes (at any depth) a URDF with a `world` link is refused.
+
+    Drake 1.51's SDFormat parser ends the process on an internal check
+    (detail_sdf_parser.cc, GetRelativeBodyName) for such an include, so it is found first.
+    """
+    root = tree.getroot()
+    if root.tag != "sdf" or depth > 16:
+        return
+    for include in root.iter("include"):
+        uri = include.find("uri")
+        if uri is None or not uri.text:
+            continue
+        target = meshes.resolve_mesh_uri(uri.text, path, package_map)
+        if target is not None and target.is_dir():
+            target = next((target / f for f in ("model.sdf", "model.urdf") if (target / f).is_file()), None)
+        if target is None or not target.is_file():
+            continue  # Drake names it
+        try:
+            included = model_xml.parse(target)
+        except (model_xml.ModelXmlError, UnicodeDecodeError):
+            continue  # Drake names it
+        if included.getroot().tag == "robot" and any(
+            link.get("name") == "world" for link in included.getroot().findall("link")
+        ):
+            raise ValueError(
+                f"{setting}.file={name!r} includes {uri.text.strip()!r}, a URDF with a `world` link, which "
+                "Drake's SDFormat parser cannot include; load that URDF directly, or include a copy without "
+                "its `world` link and the joints to it"
+            )
+        _refuse_included_world_links(included, target, package_map, name, setting, depth + 1)
+
+
+@dataclasses.dataclass
+class _WorldPlacement:
+    """How the file itself joins the world (read from the file parsed alone).
+
+    Attributes:
+        joints: (joint name, joint type, child body name, X_WC in the file) of every joint of the
+            model whose parent is the world.
+        replace: whether those joints are replaced by welds that place the model by X_WB.
+        X_W_base: with `replace`, the pose in the file's world of the frame X_WB places.
+    """
+
+    joints: list
+    replace: bool = False
+    X_W_base: RigidTransform = dataclasses.field(default_factory=RigidTransform)
+
+
+def _world_placement(path: pathlib.Path, config: RobotConfig, setting: str) -> _WorldPlacement:
+    probe = MultibodyPlant(time_step=0.0)
+    parser = make_parser(probe, package_paths=config.package_paths, model_name_prefix=config.name, setting=setting)
+    instances = _parse(parser, path, config.file, setting)
+    world = probe.world_body().index()
+    joints = [
+        probe.get_joint(j)
+        for instance in instances
+        for j in probe.GetJointIndices(instance)
+        if probe.get_joint(j).parent_body().index() == world
+    ]
+    if not joints:
+        return _WorldPlacement(joints=[])
+    probe.Finalize()
+    context = probe.CreateDefaultContext()
+    records = [
+        (joint.name(), joint.type_name(), joint.child_body().name(), joint.child_body().EvalPoseInWorld(context))
+        for joint in joints
+    ]
+    X_WB = config.X_WB.GetDeterministicValue()
+    moved = config.base_frame or not X_WB.IsExactlyIdentity()
+    if not moved:
+        return _WorldPlacement(joints=records)  # the file's own placement is what the user asked for
+    moving = [(name, kind) for name, kind, _, _ in records if kind != "weld"]
+    setting_name = f"{setting}.base_frame={config.base_frame!r}" if config.base_frame else f"{setting}.X_WB"
+    if moving:
+        name, kind = moving[0]
+        raise ValueError(
+            f"{setting_name}: {config.file!r} joins itself to the world through its {kind} joint {name!r}, "
+            "so it cannot be placed; remove that joint from the file, or leave X_WB and base_frame unset"
+        )
+    X_W_base = RigidTransform()
+    if config.base_frame:
+        if not probe.HasFrameNamed(config.base_frame, instances[0]):
+            raise ValueError(
+                f"{setting}.base_frame={config.base_frame!r} is not a frame of {config.file!r}"
+                f"{_frame_hint(probe, instances[0])}"
+            )
+        frame = probe.GetFrameByName(config.base_frame, instances[0])
+        welded = {body.index() for body in probe.GetBodiesWeldedTo(probe.world_body())}
+        if frame.body().index() not in welded:
+            raise ValueError(
+                f"{setting}.base_frame={config.base_frame!r} moves relative to the world {config.file!r} "
+                "welds itself to; name a frame of a link welded to it"
+            )
+        X_W_base = frame.CalcPoseInWorld(context)
+    return _WorldPlacement(joints=records, replace=True, X_W_base=X_W_base)
+
+
+def _drop_world_joints(root) -> None:
+    """Removes the model's joints to the world (and a URDF's `world` link) from a parsed file."""
+    for parent in list(root.iter()):
+        for element in list(parent):
+            if element.tag == "joint":
+                parent_link = element.find("parent")
+                linked = None if parent_link is None else (parent_link.get("link") or (parent_link.text or "").strip())
+                if linked == "world":
+                    parent.remove(element)
+            elif element.tag == "link" and root.tag == "robot" and element.get("name") == "world":
+                parent.remove(element)
+
+
+def _frame_hint(plant, instance) -> str:
+    names = [plant.get_frame(f).name() for f in plant.GetFrameIndices(instance)]
+    names = [n for n in names if not n.startswith("__")]
+    return f" (its frames: {', '.join(names[:12])}{', ...' if len(names) > 12 else ''})" if names else ""
 
 
 def _add_missing_actuators(plant, instance, config: RobotConfig, path: pathlib.Path, setting: str) -> None:
@@ -166,26 +303,45 @@ def _add_missing_actuators(plant, instance, config: RobotConfig, path: pathlib.P
         log.info("%s: added an actuator to every unactuated joint: %s", config.file, ", ".join(added))
 
 
-def _weld_base(plant, instance, config: RobotConfig, setting: str) -> None:
+def _place(plant, instance, config: RobotConfig, setting: str, placement: _WorldPlacement) -> None:
+    """Welds the model into the world so that X_WB holds.
+
+    - A file that does not join itself to the world: its base_frame (default: its one root link)
+      is welded at X_WB.
+    - A file that welds itself to the world: with base_frame, the model is placed so that
+      base_frame is at X_WB; without, X_WB is the pose of the file's own world frame (for the usual
+      `world` link with an identity joint, that is the root link's pose, as above). The file's
+      world joints are replaced by welds that do so (logged); with X_WB the identity and no
+      base_frame, the file is used as it is.
+    - A file that joins itself to the world through a moving joint: used as it is (`_world_placement`
+      refuses an X_WB or base_frame it would have to ignore).
+    """
     X_WB = config.X_WB.GetDeterministicValue()
+    if placement.joints:
+        if not placement.replace:
+            return
+        correction = X_WB @ placement.X_W_base.inverse()
+        for _, _, child, X_WC in placement.joints:
+            plant.WeldFrames(plant.world_frame(), plant.GetBodyByName(child, instance).body_frame(), correction @ X_WC)
+        log.info(
+            "%s: its world joint%s %s replaced by a weld placing %s at %s.X_WB",
+            config.file,
+            "s" if len(placement.joints) > 1 else "",
+            ", ".join(repr(name) for name, *_ in placement.joints) + (" are" if len(placement.joints) > 1 else " is"),
+            repr(config.base_frame) if config.base_frame else "the file's world frame",
+            setting,
+        )
+        return
     bodies = [plant.get_body(b) for b in plant.GetBodyIndices(instance)]
     children = {plant.get_joint(j).child_body().index() for j in plant.GetJointIndices(instance)}
-    world_joints = [
-        plant.get_joint(j)
-        for j in plant.GetJointIndices(instance)
-        if plant.get_joint(j).parent_body().index() == plant.world_body().index()
-    ]
     if config.base_frame:
         if not plant.HasFrameNamed(config.base_frame, instance):
-            raise ValueError(f"{setting}.base_frame={config.base_frame!r} is not a frame of {config.file!r}")
-        if world_joints:
             raise ValueError(
-                f"{setting}.base_frame={config.base_frame!r}: {config.file!r} already joins itself to the world"
+                f"{setting}.base_frame={config.base_frame!r} is not a frame of {config.file!r}"
+                f"{_frame_hint(plant, instance)}"
             )
         plant.WeldFrames(plant.world_frame(), plant.GetFrameByName(config.base_frame, instance), X_WB)
         return
-    if world_joints:
-        return  # the file welds (or joins) itself to the world
     roots = [body for body in bodies if body.index() not in children]
     if len(roots) != 1:
         raise ValueError(f"{setting}.file={config.file!r} has {len(roots)} root links; set {setting}.base_frame")
