@@ -210,6 +210,7 @@ _BUILTIN_ORDER = (
     "macro_micro_spatial",
     "dual_puma_object",
     "triple_planar_object",
+    "dual_arm_gripper_object",
     "tree_five_link",
     "torso_bimanual",
     "torso_bimanual_object",
