@@ -134,7 +134,7 @@ def add_robot(plant, config: RobotConfig, *, with_geometry: bool, setting: str =
             meshes.rewrite_geometry(root, path, parser.package_map())
         meshes.make_references_absolute(root, path)
         source = meshes.write_copy(tree, path, tag=f"{placement.replace}{rewrite_geometry}")
-    instances = _parse(parser, source, config.file, setting)
+    instances = _parse(parser, source, config.file, setting, original=path)
     if len(instances) != 1:
         raise ValueError(f"{setting}.file={config.file!r} holds {len(instances)} models; give a file with one robot")
     instance = instances[0]
@@ -143,11 +143,14 @@ def add_robot(plant, config: RobotConfig, *, with_geometry: bool, setting: str =
     return instance
 
 
-def _parse(parser: Parser, path: pathlib.Path, name: str, setting: str = "robot"):
+def _parse(parser: Parser, path: pathlib.Path, name: str, setting: str = "robot", original: pathlib.Path | None = None):
     try:
         return parser.AddModels(str(path))
     except RuntimeError as error:
-        raise ValueError(f"{setting}.file={name!r} could not be parsed: {_first_line(error)}") from None
+        message = _first_line(error)
+        if original is not None and original != path:  # name the user's file, not our rewritten copy
+            message = message.replace(str(path), str(original))
+        raise ValueError(f"{setting}.file={name!r} could not be parsed: {message}") from None
 
 
 def _first_line(error: Exception) -> str:
