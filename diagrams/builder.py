@@ -22,6 +22,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from diagrams.robot import (
     add_object,
+    add_payload,
     add_robot,
     apply_initial_positions,
     grasp_frame,
@@ -33,6 +34,7 @@ from diagrams.scenario import Scenario, TrajectoryConfig
 from systems.allocator import AugmentedObjectAllocator
 from systems.dextrous_null_space import DextrousNullSpace
 from systems.estimator import DynamicParameterEstimator
+from systems.measurement_noise import MeasurementNoise
 from systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
 from systems.pose_trajectory_source import MakeSampledPoseTrajectorySource, PoseTrajectory
 from systems.servo import OperationalSpaceServo
@@ -164,6 +166,9 @@ def _add_models(builder, scenario: Scenario):
             frame = grasp_frame(plant, scenario.robots, grasp)
             X_AO = frame.GetFixedPoseInBodyFrame() @ grasp.X_FO.GetDeterministicValue()
             plant.AddWeldConstraint(frame.body(), X_AO, object_body, X_BO)
+    for k, payload in enumerate(scenario.controller_model.unknown_payloads):
+        # Carried by the simulated robot only: the controller's model does not know it.
+        add_payload(plant, scenario.robots, payload, name=f"unknown_payload_{k}", with_geometry=True)
     if scenario.directives:
         parser = make_parser(plant, package_paths={k: v for r in scenario.robots for k, v in r.package_paths.items()})
         try:
@@ -217,6 +222,45 @@ def _state_selector(builder, plant, robots, controller_plant, scenario: Scenario
     return gather.get_output_port()
 
 
+def _measured_state(builder, scenario: Scenario, controller_plant, true_state):
+    """The state the controller measures: the true one, or with the scenario's sensor noise."""
+    sensors = scenario.sensors
+    if not (sensors.position_noise or sensors.velocity_noise or sensors.encoder_resolution):
+        return true_state
+    nq, nv = controller_plant.num_positions(), controller_plant.num_velocities()
+    noise = builder.AddSystem(
+        MeasurementNoise(
+            size=nq + nv,
+            standard_deviation=np.r_[np.full(nq, sensors.position_noise), np.full(nv, sensors.velocity_noise)],
+            resolution=np.r_[np.full(nq, sensors.encoder_resolution), np.zeros(nv)],
+            period=1.0 / scenario.servo.rate,
+            seed=sensors.seed,
+        )
+    )
+    noise.set_name("joint_sensors")
+    builder.Connect(true_state, noise.get_true_value_input_port())
+    return noise.get_measured_value_output_port()
+
+
+def _measured_wrench(builder, scenario: Scenario, true_wrench):
+    """The wrist wrenches the servo measures: the true ones, or with the scenario's sensor noise."""
+    torque, force = scenario.sensors.wrench_noise
+    if not (torque or force):
+        return true_wrench
+    noise = builder.AddSystem(
+        MeasurementNoise(
+            size=true_wrench.size(),
+            standard_deviation=np.tile([torque] * 3 + [force] * 3, true_wrench.size() // 6),
+            period=1.0 / scenario.servo.rate,
+            seed=scenario.sensors.seed,
+            stream=1,  # independent of the joint sensors' draws
+        )
+    )
+    noise.set_name("wrist_sensors")
+    builder.Connect(true_wrench, noise.get_true_value_input_port())
+    return noise.get_measured_value_output_port()
+
+
 def _connect_actuation(builder, plant, robots, controller_plant, scenario: Scenario, generalized_force) -> None:
     """Γ of the controller model -> the actuation input of every simulated robot."""
     to_actuation = np.linalg.pinv(controller_plant.MakeActuationMatrix())  # u = B⁺ Γ
@@ -243,7 +287,7 @@ def build_diagram(*, scenario: Scenario, controller_plant=None) -> BuiltDiagram:
     builder = DiagramBuilder()
     plant, robots, object_body = _add_models(builder, scenario)
     if controller_plant is None:
-        controller_plant = make_controller_plant(scenario.robots)
+        controller_plant = make_controller_plant(scenario.robots, model_error=scenario.controller_model)
     if controller_plant.num_velocities() != sum(plant.num_velocities(r) for r in robots):
         raise ValueError("the controller model and the simulated robots have different numbers of velocities")
 
@@ -263,7 +307,8 @@ def build_diagram(*, scenario: Scenario, controller_plant=None) -> BuiltDiagram:
         )
     )
     servo.set_name("servo")
-    state = _state_selector(builder, plant, robots, controller_plant, scenario)
+    true_state = _state_selector(builder, plant, robots, controller_plant, scenario)
+    state = _measured_state(builder, scenario, controller_plant, true_state)
     builder.Connect(state, estimator.get_estimated_state_input_port())
     builder.Connect(state, servo.get_estimated_state_input_port())
     builder.Connect(estimator.get_operational_model_output_port(), servo.get_operational_model_input_port())
@@ -320,7 +365,7 @@ def build_diagram(*, scenario: Scenario, controller_plant=None) -> BuiltDiagram:
             zero.set_name(f"no_wrist_sensor_{k}")
             measured_ports.append(zero.get_output_port())
     measured_wrench = _stack(builder, measured_ports, "measured_wrench")
-    builder.Connect(measured_wrench, servo.get_measured_wrench_input_port())
+    builder.Connect(_measured_wrench(builder, scenario, measured_wrench), servo.get_measured_wrench_input_port())
 
     # Each grasp's wrist sensor (where its robot has one) measures the wrench its tool applies to
     # the object at O: the physical internal wrenches, logged as `grasp_wrenches`.
@@ -379,7 +424,7 @@ def build_diagram(*, scenario: Scenario, controller_plant=None) -> BuiltDiagram:
 
     period = scenario.logging.period
     ports = {
-        "state": state,
+        "state": true_state,
         "generalized_force": applied,
         "operational_force": servo.get_operational_force_output_port(),
         "status": servo.get_status_output_port(),

@@ -33,7 +33,7 @@ from pydrake.multibody.tree import ModelInstanceIndex
 
 import models
 from diagrams import meshes, model_xml
-from diagrams.scenario import GraspConfig, ObjectConfig, RobotConfig
+from diagrams.scenario import ControllerModelConfig, GraspConfig, ObjectConfig, PayloadConfig, RobotConfig
 
 log = logging.getLogger("opspace")
 
@@ -111,13 +111,18 @@ def read_model_xml(path: pathlib.Path, name: str, setting: str = "robot"):
         raise ValueError(f"{setting}.file={name!r} is not a text file") from None
 
 
-def add_robot(plant, config: RobotConfig, *, with_geometry: bool, setting: str = "robot") -> ModelInstanceIndex:
+def add_robot(
+    plant, config: RobotConfig, *, with_geometry: bool, setting: str = "robot", inertial_scales=None
+) -> ModelInstanceIndex:
     """Adds the robot of `config` to the unfinalized `plant` and returns its model instance.
 
     Args:
         plant: an unfinalized MultibodyPlant.
         config: the scenario's robot.
         with_geometry: whether `plant` registers geometry with a SceneGraph (the simulated plant).
+        inertial_scales: for a model with errors (the controller's, in a robustness study): a
+            function of a link's name giving (mass scale, inertia scale), applied to the link's
+            inertial in the file before it is parsed; None: the file as it is.
     """
     parser = make_parser(plant, package_paths=config.package_paths, model_name_prefix=config.name, setting=setting)
     path = resolve_model_file(parser, config.file, setting)
@@ -126,14 +131,15 @@ def add_robot(plant, config: RobotConfig, *, with_geometry: bool, setting: str =
     placement = _world_placement(path, config, setting)
     source = path
     rewrite_geometry = with_geometry and meshes.needs_rewrite(path, parser.package_map(), tree.getroot())
-    if placement.replace or rewrite_geometry:
+    scaled = inertial_scales is not None and scale_inertials(tree.getroot(), inertial_scales)
+    if placement.replace or rewrite_geometry or scaled:
         root = tree.getroot()
         if placement.replace:
             _drop_world_joints(root)
         if rewrite_geometry:
             meshes.rewrite_geometry(root, path, parser.package_map())
         meshes.make_references_absolute(root, path)
-        source = meshes.write_copy(tree, path, tag=f"{placement.replace}{rewrite_geometry}")
+        source = meshes.write_copy(tree, path, tag=f"{placement.replace}{rewrite_geometry}{scaled}{config.name}")
     instances = _parse(parser, source, config.file, setting, original=path)
     if len(instances) != 1:
         raise ValueError(f"{setting}.file={config.file!r} holds {len(instances)} models; give a file with one robot")
@@ -163,6 +169,42 @@ def _load_with_geometry(parser: Parser, path: pathlib.Path, name: str, setting: 
     if not meshes.needs_rewrite(path, parser.package_map()):
         return _parse(parser, path, name, setting)
     return _parse(parser, meshes.rewrite_for_scene_graph(path, parser.package_map()), name, setting)
+
+
+def scale_inertials(root, scales) -> bool:
+    """Scales each link's mass and rotational inertia in a parsed URDF or SDFormat file, in place.
+
+    Args:
+        root: the file's root element.
+        scales: link name -> (mass scale, inertia scale), or None to leave the link alone.
+
+    Returns whether any inertial changed. The centre of mass stays where it is; scaling the
+    rotational inertia about it by a positive factor keeps it physically valid.
+    """
+    changed = False
+    for link in root.iter("link"):
+        inertial = link.find("inertial")
+        if inertial is None:
+            continue
+        factors = scales(link.get("name", ""))
+        if factors is None:
+            continue
+        mass_scale, inertia_scale = factors
+        mass = inertial.find("mass")
+        if mass is not None and mass.get("value") is not None:  # URDF
+            mass.set("value", repr(float(mass.get("value")) * mass_scale))
+        elif mass is not None and mass.text:  # SDFormat
+            mass.text = repr(float(mass.text) * mass_scale)
+        inertia = inertial.find("inertia")
+        if inertia is not None:
+            for name in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz"):
+                if inertia.get(name) is not None:  # URDF
+                    inertia.set(name, repr(float(inertia.get(name)) * inertia_scale))
+                element = inertia.find(name)  # SDFormat
+                if element is not None and element.text:
+                    element.text = repr(float(element.text) * inertia_scale)
+        changed = changed or mass_scale != 1.0 or inertia_scale != 1.0
+    return changed
 
 
 def _refuse_included_world_links(tree, path: pathlib.Path, package_map, name: str, setting: str, depth: int = 0):
@@ -390,18 +432,66 @@ def grasp_frame(plant, robots: list[RobotConfig], grasp: GraspConfig):
     return resolve_frame(plant, grasp.frame, plant.GetModelInstanceName(robot_instance(plant, robot)))
 
 
-def make_controller_plant(robots, *, held_object: ObjectConfig | None = None) -> MultibodyPlant:
+class InertialErrors:
+    """The inertial scales of a `controller_model` section, link by link, draws included.
+
+    The random draws are taken in the order the links are met (robots in the scenario's order,
+    links in each file's order), two per link (mass, then inertia), from one generator seeded by
+    `seed`: the same scenario gives the same model. `applied` records every scale used.
+    """
+
+    def __init__(self, config: ControllerModelConfig):
+        self._config = config
+        self._rng = np.random.default_rng(config.seed)
+        self.applied: dict[tuple[str, str], tuple[float, float]] = {}
+
+    @staticmethod
+    def acts(config: ControllerModelConfig) -> bool:
+        return bool(
+            config.mass_scale != 1.0 or config.inertia_scale != 1.0 or config.link_scales or config.random_error
+        )
+
+    def of_robot(self, robot: str):
+        def scales(link: str):
+            config = self._config
+            mass, inertia = config.mass_scale, config.inertia_scale
+            if link in config.link_scales:
+                link_mass, link_inertia = config.link_scales[link]
+                mass, inertia = mass * link_mass, inertia * link_inertia
+            if config.random_error:
+                draw = self._rng.uniform(1.0 - config.random_error, 1.0 + config.random_error, size=2)
+                mass, inertia = mass * draw[0], inertia * draw[1]
+            mass, inertia = float(mass), float(inertia)
+            self.applied[(robot, link)] = (mass, inertia)
+            return mass, inertia
+
+        return scales
+
+
+def make_controller_plant(
+    robots, *, held_object: ObjectConfig | None = None, model_error: ControllerModelConfig | None = None
+) -> MultibodyPlant:
     """The controller's own model of the robots: a finalized plant without SceneGraph.
 
     Args:
         robots: a RobotConfig or a list of them (the controller holds every robot, in order).
         held_object: an object the robots hold; it becomes a payload welded to the first
             grasp's effector frame (the grasp is rigid), so the model's dynamics include the load.
+        model_error: the scenario's `controller_model`: the links' inertials are scaled as it
+            says (its unknown payloads belong to the simulated plant alone); None: exact.
     """
     robots = [robots] if isinstance(robots, RobotConfig) else list(robots)
     plant = MultibodyPlant(time_step=0.0)
+    scales = InertialErrors(model_error) if model_error is not None and InertialErrors.acts(model_error) else None
     instances = [
-        add_robot(plant, config, with_geometry=False, setting=f"robots[{k}]") for k, config in enumerate(robots)
+        add_robot(
+            plant,
+            config,
+            with_geometry=False,
+            setting=f"robots[{k}]",
+            inertial_scales=None if scales is None else scales.of_robot(config.name),
+        )
+        for k, config in enumerate(robots)
     ]
     if held_object is not None:
         body = add_object(plant, held_object, with_geometry=False)
@@ -427,3 +517,21 @@ def _check_mass_matrix(plant, robots) -> None:
             f"robot file {files}: the mass matrix is not positive definite at the initial configuration "
             "(a moving link without mass or rotational inertia?)"
         ) from None
+
+
+def add_payload(plant, robots: list[RobotConfig], payload: PayloadConfig, *, name: str, with_geometry: bool):
+    """Welds a solid-sphere payload to a robot's frame in the unfinalized `plant`; returns its body."""
+    from pydrake.geometry import Sphere
+    from pydrake.multibody.tree import SpatialInertia
+
+    from systems.operational_frames import resolve_frame
+
+    robot = next(r for r in robots if r.name == payload.robot)
+    frame = resolve_frame(plant, payload.frame, plant.GetModelInstanceName(robot_instance(plant, robot)))
+    body = plant.AddRigidBody(
+        name, frame.body().model_instance(), SpatialInertia.SolidSphereWithMass(payload.mass, payload.radius)
+    )
+    plant.WeldFrames(frame, body.body_frame(), RigidTransform(np.asarray(payload.p_FCm, dtype=float)))
+    if with_geometry:
+        plant.RegisterVisualGeometry(body, RigidTransform(), Sphere(payload.radius), name, [0.8, 0.6, 0.1, 1.0])
+    return body

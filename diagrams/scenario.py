@@ -93,6 +93,76 @@ class ObjectConfig:
 
 
 @dataclasses.dataclass
+class PayloadConfig:
+    """A rigid payload the simulated robot carries and the controller's model does not know.
+
+    Attributes:
+        robot: the `name` of one of the scenario's robots.
+        frame: the frame of that robot it is welded to.
+        mass: kg.
+        p_FCm: its centre of mass in that frame, m.
+        radius: it is a solid sphere of this radius (rotational inertia ⅖ m r², and its picture), m.
+    """
+
+    robot: str = ""
+    frame: str = ""
+    mass: float = 1.0
+    p_FCm: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    radius: float = 0.03
+
+
+@dataclasses.dataclass
+class ControllerModelConfig:
+    """How the controller's model of the robots differs from the simulated robots.
+
+    The simulated plant always loads the robots' files as they are; the controller's model
+    (`diagrams.robot.make_controller_plant`) loads them with every link's inertial scaled as
+    below, so a run measures what an imperfect model costs. The default is a perfect model.
+
+    Attributes:
+        mass_scale: every link's mass in the controller's model is the file's times this.
+        inertia_scale: every link's rotational inertia about its centre of mass, times this.
+        link_scales: link name -> [mass scale, inertia scale], on top of the two above (every
+            robot's link of that name).
+        random_error: on top, each link's mass and inertia are scaled by independent draws,
+            uniform in [1 − x, 1 + x] (x = 0.2: ±20 %), in the robots' and the files' order.
+        seed: the seed of those draws: the same seed gives the same model.
+        unknown_payloads: payloads the simulated robots carry that the model leaves out.
+    """
+
+    mass_scale: float = 1.0
+    inertia_scale: float = 1.0
+    link_scales: dict[str, list[float]] = dataclasses.field(default_factory=dict)
+    random_error: float = 0.0
+    seed: int = 0
+    unknown_payloads: list[PayloadConfig] = dataclasses.field(default_factory=list)
+
+
+@dataclasses.dataclass
+class SensorsConfig:
+    """What the controller measures: the simulated state and wrist wrenches, with seeded noise.
+
+    Every draw is a function of the seed and the servo tick alone (the measurement of a tick is
+    the same whoever reads it, and the same in every run with that seed). The logs keep the true
+    state.
+
+    Attributes:
+        seed: the noise's seed.
+        position_noise: standard deviation of the joint position noise, rad (m for prismatic joints).
+        velocity_noise: standard deviation of the joint velocity noise, rad/s (m/s).
+        encoder_resolution: joint positions are quantised to this step (an encoder's count),
+            after the noise, rad (m); 0: not quantised.
+        wrench_noise: standard deviations of the wrist wrench noise, [torque (N·m), force (N)].
+    """
+
+    seed: int = 0
+    position_noise: float = 0.0
+    velocity_noise: float = 0.0
+    encoder_resolution: float = 0.0
+    wrench_noise: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0])
+
+
+@dataclasses.dataclass
 class KeyPose:
     """One key pose of the operational point's desired motion.
 
@@ -177,6 +247,8 @@ class Scenario:
             none: each effector applies its own share Λ_i (F* − J̇_i v) + J̄_iᵀ b + p_i.
         trajectories: one per operational frame, in order.
         forces: desired wrenches, one per operational frame with force directions (or none).
+        controller_model: errors of the controller's model of the robots (robustness studies).
+        sensors: noise and quantisation of what the controller measures (robustness studies).
         logging: what the run records.
         metrics: how the run is summarised.
     """
@@ -197,6 +269,8 @@ class Scenario:
     allocator: typing.Optional[AugmentedObjectAllocatorConfig] = None
     trajectories: list[TrajectoryConfig] = dataclasses.field(default_factory=list)
     forces: list[ForceConfig] = dataclasses.field(default_factory=list)
+    controller_model: ControllerModelConfig = dataclasses.field(default_factory=ControllerModelConfig)
+    sensors: SensorsConfig = dataclasses.field(default_factory=SensorsConfig)
     logging: LoggingConfig = dataclasses.field(default_factory=LoggingConfig)
     metrics: MetricsConfig = dataclasses.field(default_factory=MetricsConfig)
 
@@ -430,6 +504,7 @@ def validate_scenario(scenario: Scenario) -> None:
             raise ValueError(f"robots[{k}].file is empty: name a URDF or SDFormat file")
         _check_finite(f"robots[{k}].initial_positions", robot.initial_positions)
         _check_finite(f"robots[{k}].X_WB.translation", list(robot.X_WB.translation))
+    _validate_robustness(scenario, names)
     if scenario.object is not None:
         if not scenario.object.file:
             raise ValueError("object.file is empty: name the object's model file")
@@ -449,12 +524,51 @@ def validate_scenario(scenario: Scenario) -> None:
     _validate_task(scenario, num_frames=len(scenario.operational_frames))
 
 
+def _validate_robustness(scenario: Scenario, names: list[str]) -> None:
+    """The controller_model and sensors sections: scales positive, noise non-negative, payloads."""
+    model = scenario.controller_model
+    for name in ("mass_scale", "inertia_scale"):
+        value = getattr(model, name)
+        _check_finite(f"controller_model.{name}", value)
+        if value <= 0:
+            raise ValueError(f"controller_model.{name}={value!r} must be positive")
+    for link, scales in model.link_scales.items():
+        _check_finite(f"controller_model.link_scales[{link!r}]", scales)
+        if len(scales) != 2 or min(scales) <= 0:
+            raise ValueError(
+                f"controller_model.link_scales[{link!r}]={scales!r} must be two positive scales [mass, inertia]"
+            )
+    _check_finite("controller_model.random_error", model.random_error)
+    if not 0 <= model.random_error < 1:
+        raise ValueError(f"controller_model.random_error={model.random_error!r} must be in [0, 1)")
+    for k, payload in enumerate(model.unknown_payloads):
+        where = f"controller_model.unknown_payloads[{k}]"
+        if payload.robot not in names:
+            raise ValueError(f"{where}.robot={payload.robot!r} is not one of the robots {names}")
+        for name in ("mass", "radius"):
+            _check_finite(f"{where}.{name}", getattr(payload, name))
+        if payload.mass < 0 or payload.radius <= 0:
+            raise ValueError(f"{where}: mass={payload.mass!r} must be >= 0 and radius={payload.radius!r} positive")
+        _check_finite(f"{where}.p_FCm", payload.p_FCm)
+        if len(payload.p_FCm) != 3:
+            raise ValueError(f"{where}.p_FCm={payload.p_FCm!r} must have 3 values")
+    sensors = scenario.sensors
+    for name in ("position_noise", "velocity_noise", "encoder_resolution"):
+        value = getattr(sensors, name)
+        _check_finite(f"sensors.{name}", value)
+        if value < 0:
+            raise ValueError(f"sensors.{name}={value!r} must be >= 0")
+    _check_finite("sensors.wrench_noise", sensors.wrench_noise)
+    if len(sensors.wrench_noise) != 2 or min(sensors.wrench_noise) < 0:
+        raise ValueError(f"sensors.wrench_noise={sensors.wrench_noise!r} must be two values >= 0 [torque, force]")
+
+
 def _validate_task(scenario: Scenario, *, num_frames: int) -> None:
     scenario.estimator.validate()
     _check_finite("servo.rate", scenario.servo.rate)
     _check_finite("servo.null_space_damping", scenario.servo.null_space_damping)
     for k, task in enumerate(scenario.servo.tasks):
-        for gain in ("kp", "kv", "kf", "kvf"):
+        for gain in ("kp", "kv", "kf", "kvf", "ki", "integral_limit"):
             _check_finite(f"servo.tasks[{k}].{gain}", getattr(task, gain))
         _check_finite(f"servo.tasks[{k}].task_frame_rpy", task.task_frame_rpy)
     if len(scenario.trajectories) not in (0, num_frames):

@@ -44,6 +44,10 @@ class TaskGainsConfig:
     Attributes:
         kp, kv: motion position and velocity gains (Fig. 2).
         kf, kvf: force error gain and velocity damping in the force directions (Fig. 2).
+        ki: integral gain in the motion directions, 1/s³: F*_m gains K_i ∫e dt, for steady loads
+            the model lacks (an unknown payload). 0 (the default): no integral action.
+        integral_limit: anti-windup: the integral's acceleration |K_i ∫e| is kept within this, per
+            direction, m/s² (rad/s²); and the integral stops while the torques saturate.
         force_directions: task-frame directions under active force control (Ω̄, eq. 6).
         task_frame_rpy: orientation R_WT of the task frame, roll-pitch-yaw in radians.
     """
@@ -52,6 +56,8 @@ class TaskGainsConfig:
     kv: list[float] = dataclasses.field(default_factory=lambda: [40.0])
     kf: list[float] = dataclasses.field(default_factory=lambda: [1.0])
     kvf: list[float] = dataclasses.field(default_factory=lambda: [30.0])
+    ki: list[float] = dataclasses.field(default_factory=lambda: [0.0])
+    integral_limit: list[float] = dataclasses.field(default_factory=lambda: [2.0])
     force_directions: list[str] = dataclasses.field(default_factory=list)
     task_frame_rpy: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
 
@@ -109,7 +115,7 @@ class OperationalSpaceServo(LeafSystem):
     and Drake's bias term b(q, v), takes the dynamic coefficients Λ̂, J̄, N_T, p̂ from the
     estimator's `operational_model`, and computes
 
-        F*_m = ẍ_d + K_p e + K_v (ẋ_d − ẋ)               motion, e = [log(R_d Rᵀ); p_d − p]
+        F*_m = ẍ_d + K_p e + K_v (ẋ_d − ẋ) [+ K_i ∫e dt]  motion, e = [log(R_d Rᵀ); p_d − p]
         F*_f = −K_vf ẋ                                   damping in the force directions
         F    = Λ̂ (Ω F*_m + Ω̄ F*_f) + Ω̄ [F_d + K_f (F_d − F_s)] + μ̂ + p̂      eq. (4), (6)
         Γ    = Jᵀ F + N_T (g − k_vn A v)                                     eq. (3), (9), (10)
@@ -183,6 +189,8 @@ class OperationalSpaceServo(LeafSystem):
         self._Kv = np.zeros((m, m))
         self._Kf = np.zeros((m, m))
         self._Kvf = np.zeros((m, m))
+        self._Ki = np.zeros((m, m))
+        self._integral_limit = np.zeros(m)
         self._Omega = np.zeros((m, m))
         self._Omega_bar = np.zeros((m, m))
         self._has_force = False
@@ -194,8 +202,16 @@ class OperationalSpaceServo(LeafSystem):
             rows = self._frames.rows(k)
             directions = [SPATIAL_DIRECTIONS[i] for i in rows]
             s = self._frames.slices[k]
-            for name, target in (("kp", self._Kp), ("kv", self._Kv), ("kf", self._Kf), ("kvf", self._Kvf)):
+            for name, target in (
+                ("kp", self._Kp),
+                ("kv", self._Kv),
+                ("kf", self._Kf),
+                ("kvf", self._Kvf),
+                ("ki", self._Ki),
+            ):
                 target[s, s] = _gain_matrix(getattr(task, name), f"servo.tasks[{k}].{name}", R_WT, rows)
+            limit = np.abs(np.diag(_gain_matrix(task.integral_limit, f"servo.tasks[{k}].integral_limit", R_WT, rows)))
+            self._integral_limit[s] = limit
             for direction in task.force_directions:
                 direction_indices([direction])  # names the bad value
             Omega, Omega_bar = specification_matrices(R_WT, task.force_directions, directions)
@@ -210,6 +226,10 @@ class OperationalSpaceServo(LeafSystem):
             [DESIRED_MOTION_SIZE * k + 12 + self._frames.rows(k) for k in range(task_frames)]
         )
         self._acceleration_rows = self._motion_rows + 6
+        # Integral action acts in the motion directions only (Ω K_i), and only where asked for.
+        self._Omega_Ki = self._Omega @ self._Ki
+        self._integral_on = bool(np.any(self._Omega_Ki))
+        self._Omega_Ki_pinv = np.linalg.pinv(self._Omega_Ki) if self._integral_on else None
         self._Omega_Kp = self._Omega @ self._Kp
         self._Omega_Kv = self._Omega @ self._Kv
         self._damping = self._Omega_Kv + self._Omega_bar @ self._Kvf
@@ -244,6 +264,7 @@ class OperationalSpaceServo(LeafSystem):
         self.DeclareStateOutputPort("generalized_force", torque_index)
         self.DeclareStateOutputPort("operational_force", force_index)
         self.DeclareStateOutputPort("status", status_index)
+        self._integral_index = int(self.DeclareDiscreteState(m)) if self._integral_on else None
         self._dynamics_index = None
         if self._augmented:
             dynamics_index = self.DeclareDiscreteState(m_stacked)
@@ -311,15 +332,51 @@ class OperationalSpaceServo(LeafSystem):
         return self._Omega.copy(), self._Omega_bar.copy()
 
     def gains(self) -> dict[str, np.ndarray]:
-        """K_p, K_v, K_f, K_vf over the stacked operational directions, world coordinates."""
-        return {"kp": self._Kp.copy(), "kv": self._Kv.copy(), "kf": self._Kf.copy(), "kvf": self._Kvf.copy()}
+        """K_p, K_v, K_f, K_vf, K_i over the stacked operational directions, world coordinates."""
+        return {
+            "kp": self._Kp.copy(),
+            "kv": self._Kv.copy(),
+            "kf": self._Kf.copy(),
+            "kvf": self._Kvf.copy(),
+            "ki": self._Ki.copy(),
+        }
 
-    def CalcControl(self, *, x, model: OperationalSpaceModel, desired_motion, desired_wrench, measured_wrench):
+    @property
+    def has_integral_action(self) -> bool:
+        return self._integral_on
+
+    def CalcControl(
+        self, *, x, model: OperationalSpaceModel, desired_motion, desired_wrench, measured_wrench, integral=None
+    ):
         """The servo law for one tick: (Γ, F, saturated, a). Pure in its arguments.
 
         F is the operational force (F⊕ for an augmented object); a is, for an augmented object,
-        each effector's own dynamics (stacked), else None.
+        each effector's own dynamics (stacked), else None. `integral` is ∫e dt (m) where the
+        tasks have integral action.
         """
+        Gamma, F, saturated, a, _ = self._control(
+            x=x,
+            model=model,
+            desired_motion=desired_motion,
+            desired_wrench=desired_wrench,
+            measured_wrench=measured_wrench,
+            integral=integral,
+        )
+        return Gamma, F, saturated, a
+
+    def IntegrateError(self, integral: np.ndarray, error: np.ndarray, saturated: bool) -> np.ndarray:
+        """∫e dt after one tick, with anti-windup: it stops while the torques saturate, and
+        |Ω K_i ∫e| stays within integral_limit in every direction."""
+        if saturated:
+            return integral
+        integral = integral + error / self._config.rate
+        acceleration = self._Omega_Ki @ integral
+        bounded = np.clip(acceleration, -self._integral_limit, self._integral_limit)
+        if np.any(bounded != acceleration):
+            integral = self._Omega_Ki_pinv @ bounded
+        return integral
+
+    def _control(self, *, x, model, desired_motion, desired_wrench, measured_wrench, integral):
         plant, context, frames = self._plant, self._plant_context, self._frames
         plant.SetPositionsAndVelocities(context, x)
         v = x[self._nq :]
@@ -353,8 +410,10 @@ class OperationalSpaceServo(LeafSystem):
             F_star = self._Omega @ xddot_d + self._Omega_Kp @ error + self._Omega_Kv @ xdot_d - self._damping @ xdot
         else:
             F_star = xddot_d + self._Kp @ error + self._Kv @ (xdot_d - xdot)
+        if integral is not None and self._integral_on:
+            F_star = F_star + self._Omega_Ki @ integral
         if self._augmented:
-            return self._augmented_control(context, model, J, Jdot_v, b, F_star, v)
+            return (*self._augmented_control(context, model, J, Jdot_v, b, F_star, v), error)
         # F = Λ̂ (F* − J̇v) + J̄ᵀ b + p̂: eq. (4) with μ̂ = J̄ᵀ b − Λ̂ J̇v.
         F = model.Lambda @ (F_star - Jdot_v) + model.Jbar.T @ b + model.p
         if self._has_force:
@@ -368,7 +427,7 @@ class OperationalSpaceServo(LeafSystem):
             # N_T (g − k_vn A v), eq. (9), (10).
             Gamma += model.N_T_g - self._config.null_space_damping * (model.N_T_A @ v)
         Gamma, saturated = self._saturated(Gamma)
-        return Gamma, F, saturated, None
+        return Gamma, F, saturated, None, error
 
     def _saturated(self, Gamma):
         if self._saturate and (np.abs(Gamma - self._torque_middle) > self._torque_half_range).any():
@@ -418,12 +477,16 @@ class OperationalSpaceServo(LeafSystem):
             measured_wrench = self._measured_wrench_port.Eval(context)
         else:
             desired_wrench = measured_wrench = self._zero_wrench
-        Gamma, F, saturated, effector_dynamics = self.CalcControl(
+        integral = None
+        if self._integral_on:
+            integral = context.get_discrete_state(self._integral_index).get_value()
+        Gamma, F, saturated, effector_dynamics, error = self._control(
             x=x,
             model=self._model_port.Eval(context),
             desired_motion=self._desired_motion_port.Eval(context),
             desired_wrench=desired_wrench,
             measured_wrench=measured_wrench,
+            integral=integral,
         )
         # A non-finite desired motion or wrench makes Γ non-finite: hold the last command.
         if math.isfinite(Gamma.sum() + F.sum()):
@@ -431,6 +494,10 @@ class OperationalSpaceServo(LeafSystem):
             discrete_state.get_mutable_value(self._force_index)[:] = F
             if effector_dynamics is not None:
                 discrete_state.get_mutable_value(self._dynamics_index)[:] = effector_dynamics
+            if self._integral_on:
+                discrete_state.get_mutable_value(self._integral_index)[:] = self.IntegrateError(
+                    integral, error, saturated
+                )
             status = STATUS_TORQUE_SATURATED if saturated else 0
         else:
             status = STATUS_NON_FINITE_HELD
