@@ -181,6 +181,8 @@ class ReportContext:
             effort, internal wrenches, the allocator's solve time).
         tree_study: include the section on tree-structured robots (topology, sub-model kinematics
             operation counts, each effector's tracking).
+        robustness_study: include the robustness section (model errors, unknown payloads, noise).
+        robustness_draws: the number of seeded model-error draws per scenario in that section.
         progress: print progress lines on stderr.
     """
 
@@ -191,6 +193,8 @@ class ReportContext:
     redundancy_study: bool = True
     held_object_study: bool = True
     tree_study: bool = True
+    robustness_study: bool = True
+    robustness_draws: int = 20
     progress: bool = False
     _runs: dict = dataclasses.field(default_factory=dict, repr=False)
 
@@ -1963,6 +1967,25 @@ def tree_sections(context: ReportContext) -> list[Section]:
 # Title page and the writer.
 
 
+# --------------------------------------------------------------------------------------------
+# Robustness: model errors, unknown payloads and sensor noise (reports/robustness_study.py).
+
+
+@register_section_builder
+def robustness_sections(context: ReportContext) -> list[Section]:
+    from reports import robustness_study
+
+    if not context.robustness_study or not robustness_study.applies(context):
+        return []
+    return [
+        Section(
+            title="Robustness",
+            pages=robustness_study.robustness_pages,
+            summary="seeded ±20 % model errors, unknown payloads with and without integral action, sensor noise",
+        )
+    ]
+
+
 def _distribution_version(name: str, module_name: str | None = None) -> str:
     try:
         return importlib.metadata.version(name)
@@ -2069,6 +2092,8 @@ def build_report(
     redundancy_study: bool = True,
     held_object_study: bool = True,
     tree_study: bool = True,
+    robustness_study: bool = True,
+    robustness_draws: int = 20,
     overrides: Sequence[str] = (),
 ) -> pathlib.Path:
     """Runs the report's scenarios and writes `out_dir/opspace_report.pdf`; returns its path.
@@ -2091,6 +2116,10 @@ def build_report(
             scenario with two or more end effectors, its topology and stacked-Jacobian block
             structure, the operation counts of its closed-form kinematics (per sub-model and for the
             whole tree), and each effector's position error in the scenarios on it (their own runs).
+        robustness_study: include the robustness section (reports/robustness_study.py): seeded
+            model-error draws on puma_free_motion and dual_puma_object, unknown payloads with and
+            without integral action, sensor noise on puma_surface_force (those that are covered).
+        robustness_draws: model-error draws per scenario in that section.
         overrides: `--set`-style overrides applied to every run, e.g. ["duration=0.5"].
 
     Raises:
@@ -2112,6 +2141,8 @@ def build_report(
         redundancy_study=redundancy_study,
         held_object_study=held_object_study,
         tree_study=tree_study,
+        robustness_study=robustness_study,
+        robustness_draws=robustness_draws,
         progress=progress,
     )
     sections = [section for builder in SECTIONS for section in builder(context)]

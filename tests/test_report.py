@@ -83,6 +83,7 @@ def test_report_of_one_short_scenario(tmp_path):
         redundancy_study=False,
         held_object_study=False,
         tree_study=False,
+        robustness_study=False,
     )
     assert path == tmp_path / REPORT_FILE
     assert path.read_bytes().startswith(b"%PDF")
@@ -115,6 +116,7 @@ def test_report_pages_of_every_builtin_scenario(tmp_path, name):
         redundancy_study=False,
         held_object_study=False,
         tree_study=False,
+        robustness_study=False,
     )
     assert page_count(path) == TITLE_PAGES + PAGES_PER_SCENARIO
     metrics = json.loads((tmp_path / name / "metrics.json").read_text())
@@ -139,6 +141,7 @@ def test_drawing_without_graphviz(tmp_path, monkeypatch):
         redundancy_study=False,
         held_object_study=False,
         tree_study=False,
+        robustness_study=False,
     )
     assert page_count(path) == TITLE_PAGES + PAGES_PER_SCENARIO
     text = " ".join(pdf_text_runs(path))
@@ -181,6 +184,7 @@ def test_a_failing_section_leaves_no_pdf(tmp_path, monkeypatch):
             redundancy_study=False,
             held_object_study=False,
             tree_study=False,
+            robustness_study=False,
         )
     assert list(tmp_path.iterdir()) == []
 
@@ -197,6 +201,7 @@ def test_a_failing_section_keeps_the_previous_pdf(tmp_path, monkeypatch):
             redundancy_study=False,
             held_object_study=False,
             tree_study=False,
+            robustness_study=False,
         )
     assert (tmp_path / REPORT_FILE).read_bytes() == previous
     assert [p.name for p in tmp_path.iterdir()] == [REPORT_FILE]
@@ -211,6 +216,7 @@ def test_unknown_scenario_is_a_value_error(tmp_path):
             redundancy_study=False,
             held_object_study=False,
             tree_study=False,
+            robustness_study=False,
         )
     assert not (tmp_path / REPORT_FILE).exists()
 
@@ -271,7 +277,13 @@ def test_redundancy_section(tmp_path, monkeypatch):
     monkeypatch.setattr(report, "REDUNDANCY_THEOREM1_SAMPLES", REDUNDANCY_SAMPLES)
     out = tmp_path / "out"
     # puma_free_motion has no dextrous section: it is not run.
-    path = build_report(out_dir=out, scenarios=[name, "puma_free_motion"], overrides=["duration=0.3"], rate_study=False)
+    path = build_report(
+        out_dir=out,
+        scenarios=[name, "puma_free_motion"],
+        overrides=["duration=0.3"],
+        rate_study=False,
+        robustness_study=False,
+    )
     intro, theorem1_pages, statistics_page, pages_per_dextrous_scenario = 1, len(MACRO_MICRO_MODELS), 1, 2
     assert page_count(path) == TITLE_PAGES + intro + theorem1_pages + statistics_page + pages_per_dextrous_scenario
     assert not (out / "puma_free_motion").exists()
@@ -438,6 +450,7 @@ def test_held_object_section(tmp_path, monkeypatch):
 
     monkeypatch.setattr(report, "SECTIONS", [report.held_object_sections])
     path = build_report(
+        robustness_study=False,
         out_dir=tmp_path,
         scenarios=["puma_free_motion", *HELD_OBJECT_SCENARIOS],
         overrides=["duration=0.5"],
@@ -580,6 +593,7 @@ def test_tree_section(tmp_path, monkeypatch):
     monkeypatch.setattr(report, "SECTIONS", [report.tree_sections])
     scenarios = ["puma_free_motion", *(name for names in TREE_MODEL_SCENARIOS.values() for name in names)]
     path = build_report(
+        robustness_study=False,
         out_dir=tmp_path,
         scenarios=scenarios,
         overrides=["duration=0.5"],
@@ -630,6 +644,7 @@ def test_tree_section_shares_the_scenario_runs(tmp_path, monkeypatch):
     monkeypatch.setattr(report, "run_scenario", counting)
     monkeypatch.setattr(report, "SECTIONS", [report.scenario_sections, report.tree_sections])
     path = build_report(
+        robustness_study=False,
         out_dir=tmp_path,
         scenarios=["tree_five_link"],
         overrides=SHORT,

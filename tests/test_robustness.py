@@ -178,3 +178,41 @@ def test_integral_action_carries_an_unknown_payload():
     error = np.linalg.norm(log["p_desired"] - log["p_measured"], axis=1)
     assert with_integral.metrics["position_error_rms"] < 5e-3
     assert error[at_rest].max() < 1e-4
+
+
+@pytest.mark.slow
+def test_the_report_robustness_section_is_made_of_ordinary_runs(tmp_path):
+    """Its three pages come from ordinary runs of the product's own keys: each run folder's
+    scenario.yaml reproduces the setting it shows, and its figures are that run's metrics."""
+    import re
+
+    from reports import robustness_study
+    from reports.report import ReportContext, build_report
+
+    path = build_report(
+        out_dir=tmp_path,
+        scenarios=["puma_free_motion", "puma_surface_force"],
+        overrides=["duration=0.3"],
+        rate_study=False,
+        redundancy_study=False,
+        held_object_study=False,
+        tree_study=False,
+        robustness_draws=2,
+    )
+    pages = len(re.findall(rb"/Type\s*/Page(?![A-Za-z])", path.read_bytes()))
+    assert pages == 1 + 2 * 4 + 3  # title, two scenarios, the section's three pages
+    folder = tmp_path / "robustness"
+    for seed in (1, 2):
+        drawn = load_scenario(str(folder / f"puma_free_motion_draw_{seed:02d}" / "scenario.yaml"))
+        assert drawn.controller_model.random_error == 0.2 and drawn.controller_model.seed == seed
+    payload = load_scenario(str(folder / "payload_5kg_stiffer_gains_integral" / "scenario.yaml"))
+    assert payload.controller_model.unknown_payloads[0].mass == 5.0
+    assert payload.servo.tasks[0].ki == [8000.0]
+    noisy = load_scenario(str(folder / "noise_1" / "scenario.yaml"))
+    assert noisy.sensors.position_noise == 1e-4 and noisy.logging.period == 0.001
+    # The payload table's rms is the rms of the run's own log (the cache returns the same runs).
+    context = ReportContext(out_dir=tmp_path / "again", scenario_names=["puma_free_motion"], overrides=["duration=0.3"])
+    rows = robustness_study.payload_rows(context)
+    log = np.load(tmp_path / "again" / "robustness" / "payload_0kg_scenario_gains" / "log.npz")
+    error = np.linalg.norm(log["p_desired"][:, :3] - log["p_measured"][:, :3], axis=1)
+    assert rows[0].rms == pytest.approx(float(np.sqrt(np.mean(error**2))), rel=1e-12)
