@@ -164,10 +164,13 @@ def _newtons(value) -> str:
 
 
 def model_error_page(context, number: int) -> Figure:
+    names = [name for name in DRAW_SCENARIOS if name in context.scenario_names]
+    studies = {name: draw_runs(context, name) for name in names}
+    duration = min(nominal.scenario.duration for nominal, _ in studies.values())
     figure = new_page(
         f"{number}  Robustness: the controller's model ±{100 * DRAW_ERROR:g} %",
         subtitle=f"{context.robustness_draws} seeded draws of every link's mass and inertia, "
-        f"first {DRAW_DURATION:g} s of each scenario",
+        f"first {duration:g} s of each scenario",
     )
     intro = wrap(
         "The simulated robots are always the model files as written; the controller's own model of them "
@@ -178,10 +181,9 @@ def model_error_page(context, number: int) -> Figure:
         f"{context.out_dir / 'robustness'}/<scenario>_draw_<seed>/."
     )
     top = add_text_block(figure, intro)
-    names = [name for name in DRAW_SCENARIOS if name in context.scenario_names]
     width = (MARGIN_RIGHT - MARGIN_LEFT - 0.04) / max(len(names), 1)
     for i, name in enumerate(names):
-        nominal, draws = draw_runs(context, name)
+        nominal, draws = studies[name]
         rms = np.array([run.metrics["position_error_rms"] for run in draws])
         peak = np.array([run.metrics["position_error_max"] for run in draws])
         left = MARGIN_LEFT + i * (width + 0.04)
