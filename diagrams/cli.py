@@ -2,7 +2,7 @@
 
     opspace list
     opspace run SCENARIO_OR_YAML_FILE [--set dotted.key=value]... [--out DIR]
-    opspace report [--out DIR]
+    opspace report [RUN_DIR]... [--out DIR]
     opspace tree MODEL_FILE [--effector FRAME]... [--package NAME=FOLDER]...
 
 Bad input (an unknown scenario or key, a missing file, an unknown frame, gains of the wrong shape,
@@ -37,8 +37,16 @@ def _parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--out", type=pathlib.Path, default=None, help="output folder (default: runs/<scenario>)")
     run.add_argument("--quiet", action="store_true", help="no progress lines")
-    report = commands.add_parser("report", help="run every built-in scenario and write the PDF report")
-    report.add_argument("--out", type=pathlib.Path, default=pathlib.Path("reports/out"), help="output folder")
+    report = commands.add_parser(
+        "report",
+        help="run every built-in scenario and write the PDF report; or, given run folders, a report of those runs",
+    )
+    report.add_argument(
+        "runs", nargs="*", type=pathlib.Path, metavar="RUN_DIR", help="folders `opspace run` wrote (your own runs)"
+    )
+    report.add_argument(
+        "--out", type=pathlib.Path, default=None, help="output folder (default: reports/out; with RUN_DIRs: the first)"
+    )
     tree = commands.add_parser(
         "tree", help="print a model's tree topology, per-effector sub-models and kinematics operation counts"
     )
@@ -110,9 +118,15 @@ def _run(args) -> int:
 
 
 def _report(args) -> int:
+    if args.runs:
+        from reports.run_report import build_run_report
+
+        path = build_run_report(run_dirs=args.runs, out_dir=args.out if args.out is not None else args.runs[0])
+        print(f"wrote {path}")
+        return 0
     from reports.report import build_report
 
-    path = build_report(out_dir=args.out, progress=True)
+    path = build_report(out_dir=args.out if args.out is not None else pathlib.Path("reports/out"), progress=True)
     print(f"wrote {path}")
     return 0
 
