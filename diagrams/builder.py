@@ -20,6 +20,7 @@ from pydrake.systems.primitives import (
 )
 from pydrake.trajectories import PiecewisePolynomial
 
+from diagrams.log_columns import operational_frame_names
 from diagrams.robot import (
     add_object,
     add_payload,
@@ -31,6 +32,7 @@ from diagrams.robot import (
     robot_instance,
 )
 from diagrams.scenario import Scenario, TrajectoryConfig
+from diagrams.visualization import AddVisualizer, force_drawing_scale
 from systems.allocator import AugmentedObjectAllocator
 from systems.dextrous_null_space import DextrousNullSpace
 from systems.estimator import DynamicParameterEstimator
@@ -60,6 +62,7 @@ class BuiltDiagram:
             reference for time t, without the servo's lookahead).
         wrench_trajectories: the desired wrench of each frame, [τ; f] in world, against time.
         end_time: the time at which the desired motion ends.
+        visualizer: the `diagrams.visualization.Visualizer`, when built with a Meshcat.
     """
 
     diagram: object
@@ -76,6 +79,7 @@ class BuiltDiagram:
     wrench_trajectories: list
     end_time: float
     simulator: object = None
+    visualizer: object = None
 
 
 def initial_frame_poses(controller_plant, frames: list[OperationalFrameConfig]) -> list[RigidTransform]:
@@ -275,7 +279,7 @@ def _connect_actuation(builder, plant, robots, controller_plant, scenario: Scena
         builder.Connect(gain.get_output_port(), plant.get_actuation_input_port(instance))
 
 
-def build_diagram(*, scenario: Scenario, controller_plant=None) -> BuiltDiagram:
+def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, live: bool = False) -> BuiltDiagram:
     """Builds the simulation Diagram of `scenario`.
 
     Args:
@@ -283,6 +287,9 @@ def build_diagram(*, scenario: Scenario, controller_plant=None) -> BuiltDiagram:
         controller_plant: the controller's model of the robots; by default built from
             `scenario.robots` (and the held object) like the simulated ones (a test may pass a
             perturbed one).
+        meshcat: when given, the scene and the operational frames are drawn into it and
+            recorded (`diagrams.visualization.AddVisualizer`); `live` also sends them to its
+            browsers while the simulation runs.
     """
     builder = DiagramBuilder()
     plant, robots, object_body = _add_models(builder, scenario)
@@ -346,7 +353,7 @@ def build_diagram(*, scenario: Scenario, controller_plant=None) -> BuiltDiagram:
 
     measured_ports = []
     for k, frame_config in enumerate(task_frames):
-        has_force = any(task.force_directions for task in _tasks_of_frame(scenario, k))
+        has_force = _force_controlled(scenario, k)
         robot_config, instance = _robot_of_frame(plant, robots, scenario, frame_config)
         if robot_config.sensor_joint and has_force:
             if not plant.HasJointNamed(robot_config.sensor_joint, instance):
@@ -440,6 +447,24 @@ def build_diagram(*, scenario: Scenario, controller_plant=None) -> BuiltDiagram:
         ports["effector_wrenches"] = allocator.get_effector_wrenches_output_port()
         ports["internal_wrench"] = allocator.get_internal_wrench_output_port()
         ports["allocation_status"] = allocator.get_status_output_port()
+    visualizer = None
+    if meshcat is not None:
+        visualizer = AddVisualizer(
+            builder=builder,
+            scene_graph=builder.GetSubsystemByName("scene_graph"),
+            meshcat=meshcat,
+            controller_plant=controller_plant,
+            frames=task_frames,
+            estimated_state=state,
+            desired_motion=desired_motion,
+            desired_wrench=desired_wrench,
+            measured_wrench=measured_wrench,
+            names=operational_frame_names(scenario),
+            force_frames=[k for k in range(len(task_frames)) if _force_controlled(scenario, k)],
+            force_scale=force_drawing_scale(scenario),
+            camera_target=np.mean([X.translation() for X in X_W0], axis=0),
+            live=live,
+        )
     loggers = {}
     for name, port in ports.items():
         logger = LogVectorOutput(port, builder, period)
@@ -461,6 +486,7 @@ def build_diagram(*, scenario: Scenario, controller_plant=None) -> BuiltDiagram:
         motion_trajectories=trajectories,
         wrench_trajectories=wrench_trajectories,
         end_time=end_time,
+        visualizer=visualizer,
     )
 
 
@@ -476,6 +502,10 @@ def _robot_of_frame(plant, robots, scenario: Scenario, frame_config: Operational
         if plant.HasFrameNamed(frame_config.frame, instance):
             return config, instance
     raise ValueError(f"frame={frame_config.frame!r} is not a frame of any robot")
+
+
+def _force_controlled(scenario: Scenario, k: int) -> bool:
+    return any(task.force_directions for task in _tasks_of_frame(scenario, k))
 
 
 def _tasks_of_frame(scenario: Scenario, k: int):

@@ -1,7 +1,8 @@
 """The `opspace` command line.
 
     opspace list
-    opspace run SCENARIO_OR_YAML_FILE [--set dotted.key=value]... [--out DIR]
+    opspace run SCENARIO_OR_YAML_FILE [--set dotted.key=value]... [--out DIR] [--meshcat]
+    opspace export RUN_DIR --csv [--out FILE]
     opspace report [RUN_DIR]... [--out DIR]
     opspace tree MODEL_FILE [--effector FRAME]... [--package NAME=FOLDER]...
 
@@ -37,6 +38,11 @@ def _parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--out", type=pathlib.Path, default=None, help="output folder (default: runs/<scenario>)")
     run.add_argument("--quiet", action="store_true", help="no progress lines")
+    run.add_argument("--meshcat", action="store_true", help="watch the run live in Drake's Meshcat (prints its URL)")
+    export = commands.add_parser("export", help="write a run's log.npz as labelled columns")
+    export.add_argument("run_dir", type=pathlib.Path, help="a folder `opspace run` wrote")
+    export.add_argument("--csv", action="store_true", required=True, help="one CSV, a header per column")
+    export.add_argument("--out", type=pathlib.Path, default=None, help="output file (default: RUN_DIR/log.csv)")
     report = commands.add_parser(
         "report",
         help="run every built-in scenario and write the PDF report; or, given run folders, a report of those runs",
@@ -98,7 +104,13 @@ def _run(args) -> int:
 
     scenario = load_scenario(args.scenario, args.overrides)
     out = args.out if args.out is not None else pathlib.Path("runs") / scenario.name
-    result = run_scenario(scenario, out, progress=not args.quiet)
+    meshcat = None
+    if args.meshcat:
+        from diagrams.visualization import MakeMeshcat
+
+        meshcat = MakeMeshcat(live=True)
+        print(f"meshcat: {meshcat.web_url()}", flush=True)
+    result = run_scenario(scenario, out, progress=not args.quiet, meshcat=meshcat)
     metrics = result.metrics
     summary = ", ".join(
         f"{key}={metrics[key]:.4g}"
@@ -113,7 +125,16 @@ def _run(args) -> int:
         if key in metrics and isinstance(metrics[key], float) and math.isfinite(metrics[key])
     )
     print(f"{scenario.name}: {summary}")
-    print(f"wrote {out / 'scenario.yaml'}, {out / 'log.npz'}, {out / 'metrics.json'}")
+    print(f"wrote {out / 'scenario.yaml'}, {out / 'log.npz'}, {out / 'metrics.json'}, {out / 'replay.html'}")
+    if meshcat is not None and sys.stdin.isatty():
+        input(f"the run replays at {meshcat.web_url()}; press Enter to quit ")
+    return 0
+
+
+def _export(args) -> int:
+    from diagrams.export import export_csv
+
+    print(f"wrote {export_csv(args.run_dir, args.out)}")
     return 0
 
 
@@ -139,6 +160,8 @@ def main(argv=None) -> int:
             return _list()
         if args.command == "run":
             return _run(args)
+        if args.command == "export":
+            return _export(args)
         if args.command == "report":
             return _report(args)
         if args.command == "tree":

@@ -1,4 +1,4 @@
-"""Simulating a scenario and writing its results: scenario.yaml, log.npz, metrics.json."""
+"""Simulating a scenario and writing its results: scenario.yaml, log.npz, metrics.json, replay.html."""
 
 from __future__ import annotations
 
@@ -14,8 +14,10 @@ import time
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
+from diagrams import log_columns
 from diagrams.builder import BuiltDiagram, build_diagram
 from diagrams.scenario import Scenario, save_scenario
+from diagrams.visualization import MakeMeshcat, replay_html
 from systems.operational_space import rotation_error
 from systems.servo import DESIRED_MOTION_SIZE, STATUS_NON_FINITE_HELD, STATUS_TORQUE_SATURATED
 
@@ -83,7 +85,7 @@ def collect_log(built: BuiltDiagram, scenario: Scenario) -> dict:
             extra[name] = data[name][1]
     if "allocation_status" in data:
         extra["allocation_status"] = data["allocation_status"][1][:, 0].astype(int)
-    return extra | {
+    log = extra | {
         "time": t,
         "q": x[:, :nq],
         "v": x[:, nq : nq + nv],
@@ -100,6 +102,16 @@ def collect_log(built: BuiltDiagram, scenario: Scenario) -> dict:
         ],
         "force_measured": data["measured_wrench"][1],
     }
+    # The names and units of every column, beside the arrays.
+    return log | log_columns.describe_log(
+        log,
+        plant=plant,
+        frame_names=log_columns.operational_frame_names(scenario),
+        frame_rows=[frames.rows(k) for k in range(built.servo.task_frame_count)],
+        effector_names=log_columns.effector_names(frames.configs),
+        effector_rows=[frames.rows(k) for k in range(frames.num_frames)],
+        internal_labels=built.allocator.internal_labels if built.allocator is not None else (),
+    )
 
 
 def motion_position_errors(log: dict, servo) -> np.ndarray:
@@ -208,21 +220,37 @@ def _force_hold_start(scenario: Scenario) -> float:
 
 
 def run_scenario(
-    scenario: Scenario, out_dir: pathlib.Path | None = None, *, progress: bool = False, controller_plant=None
+    scenario: Scenario,
+    out_dir: pathlib.Path | None = None,
+    *,
+    progress: bool = False,
+    controller_plant=None,
+    meshcat=None,
 ) -> RunResult:
-    """Builds, simulates and (when `out_dir` is given) writes a scenario's results atomically."""
-    built = build_diagram(scenario=scenario, controller_plant=controller_plant)
+    """Builds, simulates and (when `out_dir` is given) writes a scenario's results atomically.
+
+    Args:
+        meshcat: a Meshcat to watch the run in live (`diagrams.visualization.MakeMeshcat`). A
+            run with `out_dir` records into it (or into one of its own) for `replay.html`.
+    """
+    live = meshcat is not None
+    if meshcat is None and out_dir is not None:
+        meshcat = MakeMeshcat(live=False)
+    built = build_diagram(scenario=scenario, controller_plant=controller_plant, meshcat=meshcat, live=live)
     reporter = _progress_printer(scenario.name) if progress else None
     wall = simulate(built, scenario.duration, progress=reporter)
     log = collect_log(built, scenario)
     metrics = compute_metrics(log, built, scenario, wall)
     if out_dir is not None:
-        write_outputs(out_dir, scenario, log, metrics)
+        write_outputs(out_dir, scenario, log, metrics, files={"replay.html": replay_html(meshcat)})
+    elif live:
+        replay_html(meshcat)  # the recording, published to the live viewer for replaying
     return RunResult(log=log, metrics=metrics, built=built)
 
 
-def write_outputs(out_dir: pathlib.Path, scenario: Scenario, log: dict, metrics: dict) -> None:
-    """Writes scenario.yaml, log.npz and metrics.json completely or not at all."""
+def write_outputs(out_dir: pathlib.Path, scenario: Scenario, log: dict, metrics: dict, files=None) -> None:
+    """Writes scenario.yaml, log.npz and metrics.json (and `files`, name -> text, such as
+    replay.html) completely or not at all."""
     out_dir = pathlib.Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     staging = pathlib.Path(tempfile.mkdtemp(prefix=".staging-", dir=out_dir))
@@ -232,7 +260,9 @@ def write_outputs(out_dir: pathlib.Path, scenario: Scenario, log: dict, metrics:
         # Strict JSON: a metric that could not be measured (NaN) is written as null.
         strict = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in metrics.items()}
         (staging / "metrics.json").write_text(json.dumps(strict, indent=2, sort_keys=True, allow_nan=False) + "\n")
-        for name in ("scenario.yaml", "log.npz", "metrics.json"):
+        for name, text in (files or {}).items():
+            (staging / name).write_text(text, encoding="utf-8")
+        for name in ("scenario.yaml", "log.npz", "metrics.json", *(files or {})):
             os.replace(staging / name, out_dir / name)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
