@@ -412,6 +412,19 @@ def overview_page(run: ScenarioRun, number: int) -> Figure:
         lines.extend(wrap(line, fontsize=SMALL_SIZE + 1))
     lines.append(f"results: {run.out_dir}/ (scenario.yaml, log.npz, metrics.json)")
     bottom = add_text_block(figure, lines, fontsize=SMALL_SIZE + 1)
+    if (run.out_dir / "replay.html").is_file():
+        # A link relative to the PDF, which lies beside the scenario's folder (`<scenario>/`).
+        replay = f"{run.out_dir.name}/replay.html"
+        figure.text(
+            MARGIN_LEFT,
+            bottom,
+            f"replay: {replay} (Meshcat: robots, frames, forces; plays offline in a browser)",
+            fontsize=SMALL_SIZE + 1,
+            va="top",
+            color="tab:blue",
+            url=replay,
+        )
+        bottom -= (SMALL_SIZE + 1) * 1.45 / 72.0 / figure.get_figheight()
     rect = (MARGIN_LEFT, BODY_BOTTOM + 0.05, MARGIN_RIGHT - MARGIN_LEFT, bottom - BODY_BOTTOM - 0.08)
     caption = diagram_drawing(figure, run.built, rect=rect)
     add_text_block(figure, wrap(caption, fontsize=SMALL_SIZE), top=BODY_BOTTOM + 0.035, fontsize=SMALL_SIZE)

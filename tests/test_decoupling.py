@@ -45,6 +45,7 @@ def random_configurations(plant, frames, count, seed):
     return found
 
 
+@pytest.mark.slow
 def test_measured_operational_acceleration_equals_the_commanded_F_star_at_several_configurations():
     """Eq. (5) in simulation: one step of the simulated (SAP, discrete) plant from (q, v) under the
     servo's first command produces ẍ = F* = K_p e + K_v (ẋ_d − ẋ), with F* computed here from the
@@ -139,6 +140,7 @@ def step_responses():
     return [run_scenario(step_scenario(q0)).log for q0 in CONFIGURATIONS]
 
 
+@pytest.mark.slow
 def test_step_responses_from_different_configurations_coincide(step_responses):
     """Decoupled, every configuration is the same unit mass: e(t) is one curve.
 
@@ -161,6 +163,7 @@ def test_step_responses_from_different_configurations_coincide(step_responses):
         )
 
 
+@pytest.mark.slow
 def test_step_responses_travel_straight_lines(step_responses):
     direction = STEP / np.linalg.norm(STEP)
     for log in step_responses:
@@ -195,6 +198,7 @@ def test_estimator_output_changes_only_at_its_update_times():
         previous = model
 
 
+@pytest.mark.slow
 def test_tracking_degrades_gracefully_with_the_estimator_rate():
     """The two-level split: at a fixed 1 kHz servo, lower estimator rates cost some accuracy.
 

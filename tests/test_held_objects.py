@@ -7,6 +7,8 @@ from diagrams.run import run_scenario
 from diagrams.scenario import KeyPose, load_scenario
 from systems.allocator import STATUS_EXACT, STATUS_SOFTENED
 
+pytestmark = pytest.mark.slow  # each test simulates seconds of a scenario
+
 SCENARIOS = ["dual_puma_object", "triple_planar_object"]
 SENSOR_TOLERANCE = 0.3  # N: the wrist sensors neglect the tools' inertial wrench (0.1-0.2 kg × ~1 m/s²)
 

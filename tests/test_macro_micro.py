@@ -47,6 +47,7 @@ def coordination(request):
     return name, run_scenario(load_scenario(name)), run_scenario(load_scenario(name, ["dextrous=null"]))
 
 
+@pytest.mark.slow
 def test_dextrous_coordination_keeps_the_micro_joints_off_their_limits_near_mid_range(coordination):
     name, on, _ = coordination
     # More than 2 rho_0 = 0.3 rad from every limit: the mid-range attraction alone keeps the micro
@@ -62,6 +63,7 @@ def test_dextrous_coordination_keeps_the_micro_joints_off_their_limits_near_mid_
     )
 
 
+@pytest.mark.slow
 def test_without_dextrous_coordination_the_micro_joints_run_onto_their_limits(coordination):
     """The paper's warning: treated as one redundant arm with nothing else, the light micro takes
     the motion and "such a controller would rapidly lead to joint saturation of the micro"."""
@@ -75,6 +77,7 @@ def test_without_dextrous_coordination_the_micro_joints_run_onto_their_limits(co
     assert np.sum(margins < 0.01) >= 2  # not one marginal joint: the micro saturates
 
 
+@pytest.mark.slow
 def test_dextrous_coordination_costs_no_tracking_and_stays_within_the_effort_limits(coordination):
     name, on, off = coordination
     # Not worse than without it (where the saturated micro loses the path: 115 mm and 1.6 rad
@@ -238,6 +241,7 @@ def step(request):
     )
 
 
+@pytest.mark.slow
 def test_macro_micro_step_is_as_fast_as_the_micro_effective_inertia_predicts(step):
     """Theorem 1 in practice: the combined system's effective inertia is at most the micro's, so
     under the same torque limits it completes the step as a point with the micro's (macro locked)
@@ -258,6 +262,7 @@ def test_macro_micro_step_is_as_fast_as_the_micro_effective_inertia_predicts(ste
     assert micro_limit_margins(mm["result"].log, mm["plant"]).min() > 0.05
 
 
+@pytest.mark.slow
 def test_macro_alone_step_is_as_slow_as_its_effective_inertia_predicts(step):
     """The same step with the micro welded at mid-range (a rigid payload of the same mass): the
     macro's inertia, 30-160 times the micro's along these directions, is moved by the macro's
@@ -270,6 +275,7 @@ def test_macro_alone_step_is_as_slow_as_its_effective_inertia_predicts(step):
     assert 0.8 < macro["time"] / macro["predicted"] < 1.25
 
 
+@pytest.mark.slow
 def test_macro_micro_completes_the_step_several_times_faster_than_the_macro_alone(step):
     name, mm, macro = step
     # Same gains, same limits. Measured 10.6-17.6 times faster (planar) and 2.9-6.7 times

@@ -127,6 +127,7 @@ def test_an_inconsistent_projector_disturbs_the_effector(consistent, inconsisten
         (["dextrous=null", "servo.null_space_damping=0.0"], False),  # no dissipation in the null space
     ],
 )
+@pytest.mark.slow
 def test_dissipative_null_space_forces_make_the_whole_arm_settle(overrides, settles):
     """After the effector's trajectory ends (4.5 s), the effector is at rest either way; the joints
     settle only with dissipative null-space forces (eq. 10): without them the self-motion the
@@ -141,6 +142,7 @@ def test_dissipative_null_space_forces_make_the_whole_arm_settle(overrides, sett
         assert np.abs(v[late]).max() > 0.1
 
 
+@pytest.mark.slow
 def test_iiwa_redundant_tracks_with_the_posture_task():
     result = run_scenario(load_scenario("iiwa_redundant"))
     metrics = result.metrics

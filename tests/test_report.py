@@ -74,6 +74,7 @@ def same(a, b) -> bool:
     return (isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b)) or a == b
 
 
+@pytest.mark.slow
 def test_report_of_one_short_scenario(tmp_path):
     path = build_report(
         out_dir=tmp_path,
@@ -99,6 +100,9 @@ def test_report_of_one_short_scenario(tmp_path):
         assert len(shown) == 1, (key, shown)
         assert same(json.loads(shown[0]), value), (key, shown[0], value)
     assert any(text.startswith("git commit: ") for text in runs)
+    # The overview page links the scenario's Meshcat replay, relative to the PDF.
+    assert (tmp_path / "puma_free_motion" / "replay.html").is_file()
+    assert b"/URI (puma_free_motion/replay.html)" in path.read_bytes()
     # The rate study ran at the fixed servo rate and the rates asked for.
     for rate in (1000, 200, 50, 10):
         resolved = load_scenario(str(tmp_path / "two_level" / f"estimator_rate_{rate}" / "scenario.yaml"))
@@ -107,6 +111,7 @@ def test_report_of_one_short_scenario(tmp_path):
 
 
 @pytest.mark.parametrize("name", list(builtin_scenarios()))
+@pytest.mark.slow
 def test_report_pages_of_every_builtin_scenario(tmp_path, name):
     path = build_report(
         out_dir=tmp_path,
@@ -255,6 +260,7 @@ def cells_after(runs: list[str], label: str, count: int) -> list[str]:
     return runs[index + 1 : index + 1 + count]
 
 
+@pytest.mark.slow
 def test_redundancy_section(tmp_path, monkeypatch):
     """Theorem 1 pages and tables, and a dextrous scenario run with and without eq. (11)-(13).
 
@@ -443,6 +449,7 @@ def independent_efforts(folder):
     }
 
 
+@pytest.mark.slow
 def test_held_object_section(tmp_path, monkeypatch):
     """The section alone on both held-object scenarios, shortened: its pages, and an effort table
     that shows what Drake's Jacobians and a KKT solve give from the runs' files."""
@@ -585,6 +592,7 @@ def expected_count_cells(model_file: str) -> list[str]:
     return cells
 
 
+@pytest.mark.slow
 def test_tree_section(tmp_path, monkeypatch):
     """The section alone, shortened: its pages, the operation-count tables exactly as
     analyze_tree_kinematics counts, and each effector's largest error as the run's log gives it."""
@@ -632,6 +640,7 @@ def test_tree_section(tmp_path, monkeypatch):
     assert text.count("(chains part at ") == len(TREE_MODEL_SCENARIOS)  # one pair of effectors per model
 
 
+@pytest.mark.slow
 def test_tree_section_shares_the_scenario_runs(tmp_path, monkeypatch):
     """The tracking pages use the scenario's own run: one simulation for both sections."""
     calls = []

@@ -19,6 +19,8 @@ from diagrams.builder import build_diagram
 from diagrams.run import run_scenario
 from diagrams.scenario import load_scenario
 
+pytestmark = pytest.mark.slow  # each test simulates seconds of a scenario
+
 NAME = "puma_surface_force"
 NORMAL = 5  # world z row of a [τ; f] wrench: the surface normal and the force-controlled direction
 IN_PLANE = slice(0, 2)  # world x, y: the motion-controlled translations

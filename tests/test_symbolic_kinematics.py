@@ -150,6 +150,7 @@ def test_five_link_tree_whole_tree_evaluates_each_angle_once(five_link_tree):
 
 
 @pytest.mark.parametrize("model", ["five_link_tree", "torso_bimanual", "three_finger_hand", "floating_upper_body"])
+@pytest.mark.slow
 def test_whole_tree_restricted_to_one_effector_counts_as_its_submodel(model, request):
     topology = TreeTopology.FromPlant(request.getfixturevalue(model))
     analysis = analyze_tree_kinematics(topology)
@@ -161,6 +162,7 @@ def test_whole_tree_restricted_to_one_effector_counts_as_its_submodel(model, req
 
 
 @pytest.mark.parametrize("model", ["three_finger_hand", "floating_upper_body"])
+@pytest.mark.slow
 def test_submodel_plant_derivation_gives_the_same_closed_forms(model, request):
     """Megahed's decomposition done literally (each arm its own plant) against the tree's chain."""
     topology = TreeTopology.FromPlant(request.getfixturevalue(model))
@@ -178,6 +180,7 @@ def test_submodel_plant_derivation_gives_the_same_closed_forms(model, request):
 @pytest.mark.parametrize(
     "model", ["two_link", "five_link_tree", "torso_bimanual", "three_finger_hand", "floating_upper_body"]
 )
+@pytest.mark.slow
 def test_emitted_functions_match_drake(model, request, random_positions):
     plant = request.getfixturevalue(model)
     topology = TreeTopology.FromPlant(plant)
@@ -235,6 +238,7 @@ def test_source_can_be_written_and_imported(tmp_path, five_link_tree):
 
 
 @pytest.mark.parametrize("model", ["two_link", "five_link_tree", "three_finger_hand", "floating_upper_body"])
+@pytest.mark.slow
 def test_counts_are_the_operations_of_the_emitted_code(model, request):
     topology = TreeTopology.FromPlant(request.getfixturevalue(model))
     for kinematics in [derive_submodel_kinematics(topology, topology.effectors[0]), derive_tree_kinematics(topology)]:
@@ -330,6 +334,7 @@ def test_unknown_effector_is_named(five_link_tree):
         derive_submodel_kinematics(TreeTopology.FromPlant(five_link_tree), "nose")
 
 
+@pytest.mark.slow
 def test_rounded_angles_in_a_vendor_file_are_kept_not_snapped():
     """Kinova's Gen3 URDF (tests/data/third_party, unedited) writes π as rpy="3.1416": a real 7.3e-6
     rad rotation, not round-off. The default tolerance keeps it (the closed form stays exact); a

@@ -19,6 +19,7 @@ def study(request):
     return spec, theorem1_study(**spec, samples=SAMPLES, seed=1)
 
 
+@pytest.mark.slow
 def test_every_eigenvalue_ratio_lies_within_theorem_1_bounds(study):
     """1/(1 + η λ_k(Λ_μ)) ≤ λ_k(Λ)/λ_k(Λ_μ) ≤ 1 for every sample and every k.
 
@@ -46,6 +47,7 @@ def test_every_eigenvalue_ratio_lies_within_theorem_1_bounds(study):
     assert np.all(result["eigenvalues_macro"] > result["eigenvalues_micro"])
 
 
+@pytest.mark.slow
 def test_eta_equals_the_largest_eigenvalue_of_the_inverse_inertia_difference(study):
     """η (Schur complement: λ_max(W S⁻¹ Wᵀ)) = λ_max(Λ⁻¹ − Λ_μ⁻¹), Λ⁻¹ = J A⁻¹ Jᵀ, Λ_μ⁻¹ = J_μ A_μμ⁻¹ J_μᵀ.
 
@@ -67,6 +69,7 @@ def test_eta_equals_the_largest_eigenvalue_of_the_inverse_inertia_difference(stu
         np.testing.assert_allclose(result["eigenvalues_micro"][i], 1 / np.linalg.eigvalsh(Lambda_micro_inv), rtol=1e-10)
 
 
+@pytest.mark.slow
 def test_the_samples_are_random_configurations_and_random_mass_distributions(study):
     """The configurations fill the joint box; A and J are Drake's at q with the sample's masses.
 

@@ -8,6 +8,8 @@ from diagrams.scenario import load_scenario
 from systems.allocator import STATUS_EXACT
 from systems.topology import TreeTopology
 
+pytestmark = pytest.mark.slow  # each test simulates seconds of a scenario
+
 
 @pytest.fixture(scope="module", params=["tree_five_link", "torso_bimanual"])
 def two_effectors(request):

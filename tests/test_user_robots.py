@@ -91,6 +91,7 @@ def test_controller_model_loads_unedited_without_meshes(tmp_path, name):
 
 @pytest.mark.parametrize("name", sorted(ROBOTS))
 @pytest.mark.parametrize("meshes", [True, False])
+@pytest.mark.slow
 def test_user_robot_runs_a_scenario_unedited(tmp_path, name, meshes):
     """Loads the vendor's URDF with SceneGraph (STL collision meshes converted, or missing meshes
     dropped), welds its base, actuates it, and tracks a 5 cm move of a point on its last link."""

@@ -297,3 +297,14 @@ def test_runs_write_replay_html_beside_their_results(tmp_path):
     run_scenario(load_scenario("puma_free_motion", ["duration=0.1"]), out)
     assert sorted(p.name for p in out.iterdir()) == ["log.npz", "metrics.json", "replay.html", "scenario.yaml"]
     assert not list(out.glob(".staging-*"))
+
+
+def test_run_with_meshcat_prints_the_live_viewer_url(tmp_path, capsys):
+    from diagrams import cli
+
+    out = tmp_path / "live"
+    code = cli.main(["run", "puma_free_motion", "--set", "duration=0.05", "--out", str(out), "--meshcat", "--quiet"])
+    stdout = capsys.readouterr().out
+    assert code == 0
+    assert re.search(r"^meshcat: http://\S+:\d+", stdout, re.MULTILINE), stdout
+    assert (out / "replay.html").is_file()
