@@ -92,6 +92,7 @@ def inconsistent():
     return hold_with_posture_task("pseudo_inverse")
 
 
+@pytest.mark.slow
 def test_null_space_torques_move_the_joints_but_not_the_effector(consistent):
     """Γ = Jᵀ F + [I − Jᵀ J̄ᵀ] Γ₀ (eq. 9): the posture torques (up to ~85 N·m) move the joints by
     more than 0.5 rad while the effector does not accelerate. What leaks is the model being one
@@ -107,6 +108,7 @@ def test_null_space_torques_move_the_joints_but_not_the_effector(consistent):
     assert consistent.metrics["rotation_error_max"] < 3e-3
 
 
+@pytest.mark.slow
 def test_an_inconsistent_projector_disturbs_the_effector(consistent, inconsistent):
     """The same posture torques projected with I − J⁺J (kinematic, not dynamically consistent)
     accelerate the effector: over 100 times more than with N_T, and off by centimetres."""

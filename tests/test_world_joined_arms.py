@@ -18,6 +18,7 @@ def carried():
     return run_scenario(load_scenario("dual_arm_gripper_object"))
 
 
+@pytest.mark.slow
 def test_the_box_follows_its_trajectory_within_a_millimetre(carried):
     # Measured 0.035 mm (max) and 0.017 mm (rms) with the 100 Hz model; the issue's bound is 1 mm.
     assert carried.metrics["position_error_max"] < 1e-3
@@ -26,6 +27,7 @@ def test_the_box_follows_its_trajectory_within_a_millimetre(carried):
     assert carried.metrics["rotation_error_max"] < 5e-3
 
 
+@pytest.mark.slow
 def test_no_limit_is_exceeded(carried):
     metrics = carried.metrics
     assert metrics["torque_ratio_max"] < 1.0 and metrics["effort_limited_fraction"] == 0.0
@@ -34,6 +36,7 @@ def test_no_limit_is_exceeded(carried):
     assert metrics["non_finite_held_samples"] == 0
 
 
+@pytest.mark.slow
 def test_each_arm_stands_at_its_X_WB(carried):
     built, scenario = carried.built, load_scenario("dual_arm_gripper_object")
     plant = built.plant
@@ -45,6 +48,7 @@ def test_each_arm_stands_at_its_X_WB(carried):
         np.testing.assert_allclose(actual.GetAsMatrix4(), X_WB.GetAsMatrix4(), atol=1e-14)
 
 
+@pytest.mark.slow
 def test_the_mimic_finger_follows_its_leader_in_simulation(carried):
     plant, log = carried.built.controller_plant, carried.log
     left = plant.GetJointByName("left_finger_joint").position_start()
@@ -53,6 +57,7 @@ def test_the_mimic_finger_follows_its_leader_in_simulation(carried):
     np.testing.assert_allclose(log["q"][:, right], log["q"][:, left], atol=1e-6)
 
 
+@pytest.mark.slow
 def test_both_grasps_hold_the_box_where_it_started(carried):
     """The weld constraints hold: each grasp frame's pose composed with its X_FO gives the same
     object pose at every sample (SAP's welds open by micrometres)."""
