@@ -34,7 +34,7 @@ def test_own_plant_reaches_its_goal(tmp_path):
 @pytest.mark.slow
 def test_held_object_tracks_within_the_squeeze_band(tmp_path):
     out = run_example("held_object.py", tmp_path)
-    assert "log.npz, metrics.json, scenario.yaml" in out
+    assert "log.npz, metrics.json, replay.html, scenario.yaml" in out
     assert number(r"box position error: max ([0-9.]+) mm", out) < 0.2  # measured 0.036 mm
     low, high = (float(x) for x in re.search(r"squeeze between the tools: ([0-9.]+) to ([0-9.]+) N", out).groups())
     # OSQP's tolerance on the band's edges (1e-4 relative to forces of tens of N).
