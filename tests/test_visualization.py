@@ -251,11 +251,16 @@ def test_the_replay_plays_the_logged_motion_triads_and_force(replay, browser):
 
 @pytest.mark.slow
 def test_the_replay_animation_advances_when_played(browser):
-    browser.execute_script("window.viewer.animator.reset(); window.viewer.animator.play();")
+    browser.execute_script("window.viewer.animator.reset();")
     first = browser.execute_script("return window.viewer.animator.mixer.time;")
-    time.sleep(0.5)
-    second = browser.execute_script("return window.viewer.animator.mixer.time;")
-    # Played in real time (clamped at the 0.5 s end): the mixer's clock moved forward.
+    browser.execute_script("window.viewer.animator.play();")
+    # Played in real time (clamped at the 0.5 s end): the mixer's clock moves forward. On a
+    # loaded machine the browser's frames come late, so poll for up to 10 s instead of sleeping
+    # a fixed 0.5 s.
+    deadline, second = time.monotonic() + 10.0, first
+    while time.monotonic() < deadline and second <= first + 0.05:
+        time.sleep(0.1)
+        second = browser.execute_script("return window.viewer.animator.mixer.time;")
     assert second > first + 0.05, (first, second)
 
 
