@@ -226,15 +226,18 @@ def run_scenario(
     progress: bool = False,
     controller_plant=None,
     meshcat=None,
+    replay: bool = True,
 ) -> RunResult:
     """Builds, simulates and (when `out_dir` is given) writes a scenario's results atomically.
 
     Args:
         meshcat: a Meshcat to watch the run in live (`diagrams.visualization.MakeMeshcat`). A
             run with `out_dir` records into it (or into one of its own) for `replay.html`.
+        replay: whether a run with `out_dir` also writes `replay.html` (about 2 MB; a study of
+            many runs may leave it out).
     """
     live = meshcat is not None
-    if meshcat is None and out_dir is not None:
+    if meshcat is None and out_dir is not None and replay:
         meshcat = MakeMeshcat(live=False)
     built = build_diagram(scenario=scenario, controller_plant=controller_plant, meshcat=meshcat, live=live)
     reporter = _progress_printer(scenario.name) if progress else None
@@ -242,7 +245,8 @@ def run_scenario(
     log = collect_log(built, scenario)
     metrics = compute_metrics(log, built, scenario, wall)
     if out_dir is not None:
-        write_outputs(out_dir, scenario, log, metrics, files={"replay.html": replay_html(meshcat)})
+        files = {"replay.html": replay_html(meshcat)} if meshcat is not None else {}
+        write_outputs(out_dir, scenario, log, metrics, files=files)
     elif live:
         replay_html(meshcat)  # the recording, published to the live viewer for replaying
     return RunResult(log=log, metrics=metrics, built=built)

@@ -215,7 +215,8 @@ class ReportContext:
             scenario = load_scenario(name, all_overrides)
             folder = self.out_dir / (subdir or name)
             self.say(f"running {name}" + (f" ({', '.join(overrides)})" if overrides else "") + f" -> {folder}")
-            result = run_scenario(scenario, folder, progress=self.progress)
+            # A scenario's own run (no overrides) writes the replay its overview page links.
+            result = run_scenario(scenario, folder, progress=self.progress, replay=not overrides)
             metrics = json.loads((folder / "metrics.json").read_text())
             self._runs[key] = ScenarioRun(
                 label=label or name,
