@@ -111,6 +111,36 @@ def read_model_xml(path: pathlib.Path, name: str, setting: str = "robot"):
         raise ValueError(f"{setting}.file={name!r} is not a text file") from None
 
 
+def stated_mimic_joints(path: pathlib.Path, setting: str = "robot") -> list[tuple[str, str, float, float]]:
+    """The mimic joints a URDF or SDFormat file states: (follower, leader, gear_ratio, offset) each,
+    q_follower = gear_ratio · q_leader + offset, as Drake's parser turns them into coupler constraints.
+
+    URDF: `<joint><mimic joint= multiplier= offset=/>` (multiplier 1 and offset 0 when absent).
+    SDFormat: `<joint><drake:mimic joint= multiplier= offset=/>`; Drake 1.51.1 does not read the
+    SDFormat 1.11 `<axis><mimic>` element (no constraint results), so neither does this.
+    """
+    root = read_model_xml(path, str(path), setting).getroot()
+    mimics = []
+    for joint in root.iter("joint"):
+        for child in joint:
+            if not isinstance(child.tag, str):
+                continue
+            urdf = child.tag == "mimic" and root.tag == "robot"
+            drake = child.tag == "drake:mimic"  # model_xml keeps prefixed names as written
+            if not (urdf or drake) or not child.get("joint"):
+                continue
+            try:
+                ratio = float(child.get("multiplier", "1"))
+                offset = float(child.get("offset", "0"))
+            except ValueError:
+                raise ValueError(
+                    f"{setting}.file={str(path)!r}: joint {joint.get('name')!r} has a mimic element whose "
+                    f"multiplier or offset is not a number"
+                ) from None
+            mimics.append((joint.get("name"), child.get("joint"), ratio, offset))
+    return mimics
+
+
 def add_robot(
     plant, config: RobotConfig, *, with_geometry: bool, setting: str = "robot", inertial_scales=None
 ) -> ModelInstanceIndex:

@@ -2,14 +2,17 @@
 
 `tree_report_text` loads any URDF or SDFormat file the way the controller does
 (`diagrams.robot.make_controller_plant`: a base that is not joined to the world is welded to it),
-decomposes it into one sub-model per end effector (`systems.topology.TreeTopology`), derives each
+decomposes it into one sub-model per end effector (`systems.topology.TreeTopology`, with the mimic
+joints the file states as couplings), derives each
 sub-model's and the whole tree's symbolic pose and Jacobian from the plant
 (`systems.symbolic_kinematics`) and returns the printed topology and operation-count table.
 """
 
 from __future__ import annotations
 
-from diagrams.robot import make_controller_plant
+from pydrake.multibody.plant import MultibodyPlant
+
+from diagrams.robot import make_controller_plant, make_parser, resolve_model_file, stated_mimic_joints
 from diagrams.scenario import RobotConfig
 from systems.expression_graph import DEFAULT_TOLERANCE
 from systems.symbolic_kinematics import TreeKinematicsAnalysis, analyze_tree_kinematics
@@ -38,8 +41,14 @@ def analyze_model(
 ) -> TreeKinematicsAnalysis:
     """Topology and symbolic kinematics of a model file (see `tree_report_text`)."""
     plant = load_tree_plant(model_file, package_paths)
-    topology = TreeTopology.FromPlant(plant, end_effectors)
+    topology = TreeTopology.FromPlant(plant, end_effectors, mimic_joints=model_mimic_joints(model_file, package_paths))
     return analyze_tree_kinematics(topology, tolerance=tolerance)
+
+
+def model_mimic_joints(model_file: str, package_paths: dict[str, str] | None = None):
+    """The mimic joints `model_file` states (see `diagrams.robot.stated_mimic_joints`)."""
+    parser = make_parser(MultibodyPlant(time_step=0.0), package_paths=package_paths)
+    return stated_mimic_joints(resolve_model_file(parser, model_file, "model_file"), "model_file")
 
 
 def tree_report_text(

@@ -12,6 +12,13 @@ the world) of each end-effector frame E as `pydrake.symbolic.Expression`s.
 * **Whole tree** (`derive_tree_kinematics`): every position is a Variable and all effectors' poses
   and full 6 × nv Jacobians come from one context, so common subexpressions of the trunk are one
   node of one graph and are counted once.
+* **Mimic joints** (the topology's couplings, q_f = ratio · q_i + bias): the follower's position is
+  not a Variable but that affine function of its independent joint's Variable, so poses are
+  functions of the independent positions only, and the Jacobians are w.r.t. the independent
+  velocities: a follower's column, times its ratio, is added to its leader's
+  (`TreeTopology.fold_couplings`) and is not a column. The whole tree's Jacobian then has
+  `topology.independent_velocity_indices` as columns (nv minus the number of mimic joints); a
+  sub-model's has its `velocity_indices`, which hold the leader of a follower on its chain.
 
 Noise cleaning, in two stages, both with `tolerance` (default 1e-12, `DEFAULT_TOLERANCE`):
 
@@ -221,6 +228,7 @@ def derive_kinematics(
     velocity_columns=None,
     export_positions=None,
     export_velocities=None,
+    couplings=(),
     name: str = "model",
     tolerance: float = DEFAULT_TOLERANCE,
 ) -> SymbolicKinematics:
@@ -235,6 +243,9 @@ def derive_kinematics(
         export_positions, export_velocities: map this plant's position / velocity indices to the
             indices the results are expressed in (the Variables' names `q[i]`, `position_indices`,
             `velocity_indices`); for a sub-model plant, its indices in the tree plant. Default: same.
+        couplings: `systems.topology.JointCoupling`s (this plant's indices): each follower's position
+            becomes ratio · q_independent + bias, and J is folded (see the module docstring); a
+            follower's velocity should then not be among `velocity_columns` (its column is zero).
         name: the derivation's name.
         tolerance: snap threshold (see the module docstring).
     """
@@ -256,6 +267,8 @@ def derive_kinematics(
         exported = export_positions[i]
         variables[exported] = Variable(f"q[{exported}]")
         q[i] = Expression(variables[exported])
+    for c in couplings:
+        q[c.follower_position] = c.ratio * q[c.independent_position] + c.bias
     symbolic.SetPositions(context, q)
     world = symbolic.world_frame()
     derived = {}
@@ -263,6 +276,7 @@ def derive_kinematics(
         frame = symbolic.get_frame(FrameIndex(frame_index))
         X_WE = frame.CalcPoseInWorld(context)
         J_WE = symbolic.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, frame, np.zeros(3), world, world)
+        J_WE = _fold(J_WE, couplings)
         derived[effector] = (X_WE.rotation().matrix(), X_WE.translation(), J_WE[:, velocity_columns])
     derivation_seconds = time.perf_counter() - start
     start = time.perf_counter()
@@ -285,16 +299,30 @@ def derive_kinematics(
     )
 
 
+def _fold(J: np.ndarray, couplings) -> np.ndarray:
+    """J with each follower's column, times its ratio, added to its independent joint's and zeroed."""
+    if not couplings:
+        return J
+    folded = np.array(J, copy=True)
+    for c in couplings:
+        folded[:, c.independent_velocity] = folded[:, c.independent_velocity] + c.ratio * J[:, c.follower_velocity]
+    for c in couplings:
+        folded[:, c.follower_velocity] = Expression(0.0)
+    return folded
+
+
 def derive_submodel_kinematics(
     topology: TreeTopology, effector: str, *, tolerance: float = DEFAULT_TOLERANCE
 ) -> SymbolicKinematics:
-    """The closed-form kinematics of one sub-model: only its chain's joints symbolic, J its columns."""
+    """The closed-form kinematics of one sub-model: only its chain's joints symbolic, J its columns
+    (with mimic joints: its independent positions and velocities, see the module docstring)."""
     submodel = topology.submodel(effector)
     return derive_kinematics(
         topology.plant,
         [(effector, submodel.frame_index)],
         symbolic_positions=submodel.position_indices,
         velocity_columns=submodel.velocity_indices,
+        couplings=topology.couplings,
         name=effector,
         tolerance=tolerance,
     )
@@ -303,7 +331,9 @@ def derive_submodel_kinematics(
 def derive_submodel_plant_kinematics(
     topology: TreeTopology, effector: str, *, tolerance: float = DEFAULT_TOLERANCE
 ) -> SymbolicKinematics:
-    """The same closed forms derived from the sub-model as its own plant (`make_submodel_plant`)."""
+    """The same closed forms derived from the sub-model as its own plant (`make_submodel_plant`).
+
+    The chain plant has no couplings: a mimic joint on the chain is its own coordinate here."""
     sub = topology.make_submodel_plant(effector)
     return derive_kinematics(
         sub.plant,
@@ -316,9 +346,18 @@ def derive_submodel_plant_kinematics(
 
 
 def derive_tree_kinematics(topology: TreeTopology, *, tolerance: float = DEFAULT_TOLERANCE) -> SymbolicKinematics:
-    """Every effector's pose and full 6 × nv Jacobian from one symbolic context (one graph)."""
+    """Every effector's pose and full 6 × nv Jacobian from one symbolic context (one graph); with
+    mimic joints, over the independent positions and velocities (see the module docstring)."""
     frames = [(e, topology.submodel(e).frame_index) for e in topology.effectors]
-    return derive_kinematics(topology.plant, frames, name="whole tree", tolerance=tolerance)
+    return derive_kinematics(
+        topology.plant,
+        frames,
+        symbolic_positions=topology.independent_position_indices,
+        velocity_columns=topology.independent_velocity_indices,
+        couplings=topology.couplings,
+        name="whole tree",
+        tolerance=tolerance,
+    )
 
 
 @dataclasses.dataclass(frozen=True)

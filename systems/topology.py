@@ -27,6 +27,17 @@ others are listed as alternatives,
 while a leaf welded to the world, or to a body that carries further joints (a camera on a torso),
 is not an effector (listed as ignored). Named frames (`end_effectors=["left_tip", ...]`, any frame
 of the plant, including `<frame>`s and scoped names `instance::frame`) override the default.
+
+Mimic joints (URDF `<mimic>`, SDFormat `<drake:mimic>`) become Drake coupler constraints,
+q_follower = gear_ratio · q_leader + offset. A coupler closes no loop: the follower stays a joint
+of the tree (it moves its bodies), but its position and velocity are functions of its leader's.
+Named to `FromPlant` (`mimic_joints=`, read off the file by `diagrams.robot.stated_mimic_joints`,
+since pydrake does not expose a constraint's kind), the couplings are part of the topology: a
+sub-model's `velocity_indices` / `position_indices` are the *independent* coordinates its
+effector depends on (a follower on its chain contributes its leader's), and the stacked Jacobian
+whose structure `column_blocks` and `jacobian_mask` describe is the folded one,
+`fold_couplings(J)` = J with each follower's column, times its gear ratio, added to its leader's
+column and then zeroed: the Jacobian w.r.t. the independent velocities, kept nv columns wide.
 """
 
 from __future__ import annotations
@@ -78,6 +89,41 @@ class ChainJoint:
 
 
 @dataclasses.dataclass(frozen=True)
+class JointCoupling:
+    """A mimic joint: q_follower = gear_ratio · q_leader + offset (Drake's coupler constraint).
+
+    Attributes:
+        follower, leader: the joints' names, as the model file gives them.
+        gear_ratio, offset: as the file states them (offset in the follower's units).
+        follower_position, follower_velocity: the follower's entries of the plant's q and v.
+        independent: the joint the follower moves with: its leader, or, when the leader mimics
+            another joint in turn, the first joint of that chain that mimics none.
+        independent_position, independent_velocity: that joint's entries of q and v.
+        ratio, bias: q_follower = ratio · q_independent + bias (= gear_ratio, offset unless
+            mimic joints chain); v_follower = ratio · v_independent.
+    """
+
+    follower: str
+    leader: str
+    gear_ratio: float
+    offset: float
+    follower_position: int
+    follower_velocity: int
+    independent: str
+    independent_position: int
+    independent_velocity: int
+    ratio: float
+    bias: float
+
+    def equation(self) -> str:
+        """'finger_right mimics finger_left: q = 1·q + 0' in the joints' names."""
+        return (
+            f"{self.follower} mimics {self.leader}: q_{self.follower} = {self.gear_ratio:g}·q_{self.leader} "
+            f"{'-' if self.offset < 0 else '+'} {abs(self.offset):g}"
+        )
+
+
+@dataclasses.dataclass(frozen=True)
 class SubModel:
     """The serial chain from the world to one end effector (Megahed's sub-model of one arm).
 
@@ -88,6 +134,7 @@ class SubModel:
         bodies: the bodies from the root to `body` (the world excluded).
         joints: the joints from the world to `body`, welds included, in order.
         shared: for every other effector, the mobile joints this chain shares with it (the trunk).
+        couplings: the mimic joints on this chain (followers), each with its leader.
     """
 
     effector: str
@@ -96,6 +143,7 @@ class SubModel:
     bodies: tuple[str, ...]
     joints: tuple[ChainJoint, ...]
     shared: dict[str, tuple[str, ...]]
+    couplings: tuple[JointCoupling, ...] = ()
 
     @property
     def mobile_joints(self) -> tuple[ChainJoint, ...]:
@@ -108,11 +156,24 @@ class SubModel:
 
     @property
     def position_indices(self) -> tuple[int, ...]:
-        return tuple(i for j in self.mobile_joints for i in j.position_indices)
+        """The independent plant positions this effector's pose depends on, root first (a mimic
+        joint on the chain contributes its independent joint's position, once)."""
+        followers = {c.follower_position: c.independent_position for c in self.couplings}
+        indices = (followers.get(i, i) for j in self.mobile_joints for i in j.position_indices)
+        return tuple(dict.fromkeys(indices))
 
     @property
     def velocity_indices(self) -> tuple[int, ...]:
-        """The plant velocities (Jacobian columns) this effector's motion depends on, root first."""
+        """The independent plant velocities (folded Jacobian columns) this effector's motion
+        depends on, root first; without mimic joints, those of the chain's mobile joints."""
+        followers = {c.follower_velocity: c.independent_velocity for c in self.couplings}
+        indices = (followers.get(i, i) for j in self.mobile_joints for i in j.velocity_indices)
+        return tuple(dict.fromkeys(indices))
+
+    @property
+    def chain_velocity_indices(self) -> tuple[int, ...]:
+        """The plant velocities of the chain's own mobile joints (followers included): the columns
+        in which Drake's unfolded Jacobian of this effector is nonzero."""
         return tuple(i for j in self.mobile_joints for i in j.velocity_indices)
 
     @property
@@ -192,20 +253,31 @@ class TreeTopology:
     # ------------------------------------------------------------------ construction
 
     @staticmethod
-    def FromPlant(plant, end_effectors: list[str] | None = None, *, ignore_constraints: bool = False) -> TreeTopology:
+    def FromPlant(
+        plant,
+        end_effectors: list[str] | None = None,
+        *,
+        mimic_joints=None,
+        ignore_constraints: bool = False,
+    ) -> TreeTopology:
         """The topology of a finalized `plant`.
 
         Args:
             plant: a finalized MultibodyPlant (double or another scalar type).
             end_effectors: frame names (plain, unique in the plant, or scoped `instance::name`);
                 None: the default effectors (see the module docstring).
-            ignore_constraints: accept a plant with constraints (which may close loops; coupler
-                constraints of mimic joints do not) and describe its joint tree only.
+            mimic_joints: the model's mimic joints, (follower, leader, gear_ratio, offset) each,
+                q_follower = gear_ratio · q_leader + offset (`diagrams.robot.stated_mimic_joints`
+                reads them off a URDF or SDFormat file). Drake made each a coupler constraint,
+                which closes no loop; the plant's other constraints may.
+            ignore_constraints: accept a plant with constraints other than the named couplers
+                (which may close loops) and describe its joint tree only.
 
         Raises:
-            ValueError: the plant is not finalized, has no mobile joint, has constraints (unless
-                `ignore_constraints`), an effector name is not a frame of the plant or names a
-                frame no joint moves, or a name repeats.
+            ValueError: the plant is not finalized, has no mobile joint, has constraints beyond
+                the named mimic joints (unless `ignore_constraints`), a mimic joint is not a
+                single-dof joint of the plant, an effector name is not a frame of the plant or
+                names a frame no joint moves, or a name repeats.
         """
         self = object.__new__(TreeTopology)
         self.plant = plant
@@ -213,11 +285,25 @@ class TreeTopology:
             raise ValueError("plant is not finalized: call plant.Finalize() before TreeTopology.FromPlant")
         if plant.num_velocities() == 0:
             raise ValueError(f"model {_model_names(plant)!r} has no moving joints (num_velocities = 0)")
-        if plant.num_constraints() > 0 and not ignore_constraints:
+        self.couplings: tuple[JointCoupling, ...] = _resolve_couplings(plant, mimic_joints or ())
+        others = plant.num_constraints() - len(self.couplings)
+        if others < 0:
             raise ValueError(
-                f"model {_model_names(plant)!r} has {plant.num_constraints()} constraint(s); a ball, distance or weld "
-                "constraint closes a kinematic loop, which a tree topology cannot describe "
-                "(pass ignore_constraints=True to describe the joint tree alone)"
+                f"model {_model_names(plant)!r} has {plant.num_constraints()} constraint(s) but mimic_joints names "
+                f"{len(self.couplings)} mimic joint(s): Drake ignored some of them (a coupler needs two single-dof "
+                "joints; SDFormat's <axis><mimic> is not read, <drake:mimic> is)"
+            )
+        if others > 0 and not ignore_constraints:
+            besides = (
+                f" besides the coupler constraints of its {len(self.couplings)} mimic joint(s)"
+                if self.couplings
+                else ""
+            )
+            raise ValueError(
+                f"model {_model_names(plant)!r} has {others} constraint(s){besides}; a ball, distance or weld "
+                "constraint closes a kinematic loop, which a tree topology cannot describe, a coupler constraint "
+                "(a mimic joint) does not: name the mimic joints (mimic_joints=) or pass ignore_constraints=True "
+                "to describe the joint tree alone"
             )
         self._build_tree()
         if end_effectors is None:
@@ -399,6 +485,7 @@ class TreeTopology:
                     if a.mobile:
                         common.append(a.name)
                 shared[other] = tuple(common)
+            on_chain = {v for j in joints[name] for v in j.velocity_indices}
             self.submodels[name] = SubModel(
                 effector=name,
                 frame_index=frame_index,
@@ -406,6 +493,7 @@ class TreeTopology:
                 bodies=tuple(self._label(b) for b in paths[name]),
                 joints=joints[name],
                 shared=shared,
+                couplings=tuple(c for c in self.couplings if c.follower_velocity in on_chain),
             )
         bases = {paths[name][0] for name in self.effectors}
         if len(bases) == 1:
@@ -468,11 +556,53 @@ class TreeTopology:
             last = x
         return last
 
+    def coupled_joints(self, a: str, b: str) -> tuple[JointCoupling, ...]:
+        """The mimic joints on effector a's chain whose independent joint is on b's chain only."""
+        mine, theirs = self.submodel(a), self.submodel(b)
+        return tuple(
+            c
+            for c in mine.couplings
+            if c.independent_velocity in theirs.chain_velocity_indices
+            and c.independent_velocity not in mine.chain_velocity_indices
+        )
+
+    @property
+    def independent_velocity_indices(self) -> tuple[int, ...]:
+        """The plant velocities of every joint that mimics none (all of v without mimic joints)."""
+        followers = {c.follower_velocity for c in self.couplings}
+        return tuple(v for v in range(self.plant.num_velocities()) if v not in followers)
+
+    @property
+    def independent_position_indices(self) -> tuple[int, ...]:
+        """The plant positions of every joint that mimics none (all of q without mimic joints)."""
+        followers = {c.follower_position for c in self.couplings}
+        return tuple(i for i in range(self.plant.num_positions()) if i not in followers)
+
+    def coupled_positions(self, q: np.ndarray) -> np.ndarray:
+        """q with every follower's position set from its independent joint's (q_f = ratio·q_i + bias)."""
+        q = np.array(q, copy=True)
+        for c in self.couplings:
+            q[c.follower_position] = c.ratio * q[c.independent_position] + c.bias
+        return q
+
+    def fold_couplings(self, J: np.ndarray) -> np.ndarray:
+        """J (rows × nv, w.r.t. the plant's v) folded onto the independent velocities: each follower's
+        column, times its ratio, added to its independent joint's column, then zeroed. For v that
+        satisfies the couplings, J v = fold_couplings(J) v; works on float and Expression arrays."""
+        folded = np.array(J, copy=True)
+        for c in self.couplings:
+            folded[:, c.independent_velocity] = folded[:, c.independent_velocity] + c.ratio * J[:, c.follower_velocity]
+        for c in self.couplings:
+            folded[:, c.follower_velocity] = 0.0
+        return folded
+
     def column_blocks(self) -> tuple[ColumnBlock, ...]:
-        """The stacked Jacobian's columns grouped by the set of effectors that depend on them."""
+        """The stacked (folded) Jacobian's independent columns grouped by the set of effectors that
+        depend on them; a mimic joint's column is in its independent joint's block."""
         plant = self.plant
         owners: dict[int, tuple[str, ...]] = {}
-        for v in range(plant.num_velocities()):
+        columns = self.independent_velocity_indices
+        for v in columns:
             owners[v] = tuple(e for e in self.effectors if v in self.submodels[e].velocity_indices)
         joint_of = {}
         for j in map(int, plant.GetJointIndices()):
@@ -480,7 +610,7 @@ class TreeTopology:
             for v in range(joint.velocity_start(), joint.velocity_start() + joint.num_velocities()):
                 joint_of[v] = joint.name()
         groups: dict[tuple[str, ...], list[int]] = {}
-        for v in range(plant.num_velocities()):
+        for v in columns:
             groups.setdefault(owners[v], []).append(v)
         blocks = []
         for effectors, columns in sorted(groups.items(), key=lambda item: item[1][0]):
@@ -492,7 +622,9 @@ class TreeTopology:
         """(6·k) × nv booleans: False where the stacked Jacobian [J_1; ...; J_k] is structurally zero.
 
         Rows of effector i (6 of them, [ω; v] as Drake orders a spatial velocity) are True exactly in
-        the columns of the velocities on i's chain.
+        the columns of the velocities on i's chain. With mimic joints, of the folded Jacobian
+        (`fold_couplings`): a follower's column is False throughout, its leader's True for every
+        effector whose chain holds either.
         """
         mask = np.zeros((6 * len(self.effectors), self.plant.num_velocities()), dtype=bool)
         for i, name in enumerate(self.effectors):
@@ -505,7 +637,10 @@ class TreeTopology:
         """The sub-model of `effector` as its own MultibodyPlant: its chain's bodies and joints only.
 
         Supports revolute, prismatic, weld, quaternion and rpy floating, ball, universal and planar
-        joints; ValueError names any other joint type on the chain.
+        joints; ValueError names any other joint type on the chain. A mimic joint on the chain is
+        copied as a joint with its own coordinate (its leader may be off the chain): the chain
+        plant's q and v map to the tree plant's through `position_indices`, `velocity_indices`,
+        followers included; couple them with `TreeTopology.coupled_positions` / `fold_couplings`.
         """
         submodel = self.submodel(effector)
         plant = self.plant
@@ -575,9 +710,15 @@ class TreeTopology:
         plant = self.plant
         lines = []
         moving = sum(1 for j in map(int, plant.GetJointIndices()) if self._mobile[j])
+        coupled = (
+            f", {len(self.couplings)} of them mimic joints ({len(self.independent_velocity_indices)} independent "
+            "velocities)"
+            if self.couplings
+            else ""
+        )
         lines.append(
-            f"Tree topology of {_model_names(plant)}: {plant.num_bodies() - 1} bodies, {moving} mobile joints, "
-            f"nq = {plant.num_positions()}, nv = {plant.num_velocities()}"
+            f"Tree topology of {_model_names(plant)}: {plant.num_bodies() - 1} bodies, {moving} mobile joints"
+            f"{coupled}, nq = {plant.num_positions()}, nv = {plant.num_velocities()}"
         )
         if self.root_joint:
             joint = plant.get_joint(JointIndex(self._parent_joint[self._root_index]))
@@ -611,14 +752,30 @@ class TreeTopology:
             lines.append(
                 f"  {name} ({on}): sub-model of {len(s.mobile_joints)} mobile joint(s), {s.num_velocities} velocities"
             )
+            mimics = {c.follower_velocity: c for c in s.couplings}
             for j in s.mobile_joints:
                 v = _ranges(j.velocity_indices)
-                lines.append(f"    {j.name:<28s} {j.type_name:<20s} v[{v}]  {j.inboard_body} -> {j.outboard_body}")
+                coupling = mimics.get(j.velocity_indices[0]) if len(j.velocity_indices) == 1 else None
+                note = (
+                    f"  (mimics {coupling.leader}: moves with v[{coupling.independent_velocity}])" if coupling else ""
+                )
+                lines.append(
+                    f"    {j.name:<28s} {j.type_name:<20s} v[{v}]  {j.inboard_body} -> {j.outboard_body}{note}"
+                )
             welds = [j.name for j in s.joints if not j.mobile]
             if welds:
                 lines.append(f"    welds on the chain: {', '.join(welds)}")
             if name in self.alternatives:
                 lines.append(f"    also welded to the same moving body: {', '.join(self.alternatives[name])}")
+        if self.couplings:
+            lines.append("Coupled joints (mimic joints: Drake coupler constraints, which close no loop):")
+            for c in self.couplings:
+                chained = (
+                    f" (so q_{c.follower} = {c.ratio:g}·q_{c.independent} {'-' if c.bias < 0 else '+'} {abs(c.bias):g})"
+                    if c.independent != c.leader
+                    else ""
+                )
+                lines.append(f"  {c.equation()}{chained}")
         if self.ignored_leaves:
             lines.append("Leaves that are not effectors:")
             for leaf, why in self.ignored_leaves.items():
@@ -629,9 +786,19 @@ class TreeTopology:
                 for b in self.effectors[i + 1 :]:
                     shared = self.shared_joints(a, b)
                     where = self.divergence_body(a, b)
-                    lines.append(f"  {a} & {b}: {', '.join(shared) if shared else 'none'} (chains part at {where})")
+                    coupled = [c.equation() for c in (*self.coupled_joints(a, b), *self.coupled_joints(b, a))]
+                    through = f"; coupled: {'; '.join(coupled)}" if coupled else ""
+                    lines.append(
+                        f"  {a} & {b}: {', '.join(shared) if shared else 'none'} (chains part at {where}){through}"
+                    )
         lines.append(
-            "Stacked Jacobian [J_1; ...; J_k] block structure (rows: 6 per effector; J nonzero, 0 structurally zero):"
+            "Stacked Jacobian [J_1; ...; J_k] block structure (rows: 6 per effector; J nonzero, 0 structurally zero"
+            + (
+                "; w.r.t. the independent velocities, a mimic joint's column folded into its leader's"
+                if self.couplings
+                else ""
+            )
+            + "):"
         )
         blocks = self.column_blocks()
         headers = [f"v[{_ranges(b.velocity_indices)}]" for b in blocks]
@@ -674,6 +841,76 @@ def _model_names(plant) -> str:
     if not names:
         names = ["DefaultModelInstance"]
     return ", ".join(names)
+
+
+def _find_joint(plant, name: str, role: str):
+    """The plant's single-dof joint `name` (unique, or scoped `instance::name`) for a mimic coupling."""
+    if "::" in name:
+        instance_name, joint_name = name.rsplit("::", 1)
+        matches = [
+            plant.get_joint(j)
+            for j in plant.GetJointIndices()
+            if plant.get_joint(j).name() == joint_name
+            and plant.GetModelInstanceName(plant.get_joint(j).model_instance()) == instance_name
+        ]
+    else:
+        matches = [plant.get_joint(j) for j in plant.GetJointIndices() if plant.get_joint(j).name() == name]
+    if not matches:
+        raise ValueError(f"mimic joint {role} {name!r} is not a joint of model {_model_names(plant)!r}")
+    if len(matches) > 1:
+        scoped = ", ".join(f"{plant.GetModelInstanceName(j.model_instance())}::{j.name()}" for j in matches)
+        raise ValueError(f"mimic joint {role} {name!r} is a joint of several model instances ({scoped})")
+    joint = matches[0]
+    if joint.num_positions() != 1 or joint.num_velocities() != 1:
+        raise ValueError(
+            f"mimic joint {role} {name!r} is a {joint.type_name()} joint; a coupler needs single-dof joints"
+        )
+    return joint
+
+
+def _resolve_couplings(plant, mimic_joints) -> tuple[JointCoupling, ...]:
+    """JointCouplings of (follower, leader, gear_ratio, offset) names, chains of mimics resolved."""
+    stated = {}
+    for entry in mimic_joints:
+        try:
+            follower_name, leader_name, gear_ratio, offset = entry
+            gear_ratio, offset = float(gear_ratio), float(offset)
+        except (TypeError, ValueError):
+            raise ValueError(f"mimic_joints entry {entry!r} is not (follower, leader, gear_ratio, offset)") from None
+        if not (np.isfinite(gear_ratio) and np.isfinite(offset)):
+            raise ValueError(f"mimic_joints entry {entry!r}: gear_ratio and offset must be finite")
+        follower, leader = _find_joint(plant, follower_name, "follower"), _find_joint(plant, leader_name, "leader")
+        if follower.index() == leader.index():
+            raise ValueError(f"mimic joint {follower_name!r} mimics itself")
+        if int(follower.index()) in stated:
+            raise ValueError(f"mimic joint {follower_name!r} is named more than once in mimic_joints")
+        stated[int(follower.index())] = (follower_name, leader_name, follower, leader, gear_ratio, offset)
+    couplings = []
+    for follower_name, leader_name, follower, leader, gear_ratio, offset in stated.values():
+        # q_f = ratio·q_l + bias; while l mimics m (q_l = r·q_m + b): q_f = ratio·r·q_m + ratio·b + bias.
+        ratio, bias, independent, seen = gear_ratio, offset, leader, {int(follower.index())}
+        while int(independent.index()) in stated:
+            if int(independent.index()) in seen:
+                raise ValueError(f"mimic joint {follower_name!r}: its leaders mimic each other in a cycle")
+            seen.add(int(independent.index()))
+            *_, next_leader, r, b = stated[int(independent.index())]
+            ratio, bias, independent = ratio * r, ratio * b + bias, next_leader
+        couplings.append(
+            JointCoupling(
+                follower=follower_name,
+                leader=leader_name,
+                gear_ratio=gear_ratio,
+                offset=offset,
+                follower_position=follower.position_start(),
+                follower_velocity=follower.velocity_start(),
+                independent=independent.name(),
+                independent_position=independent.position_start(),
+                independent_velocity=independent.velocity_start(),
+                ratio=ratio,
+                bias=bias,
+            )
+        )
+    return tuple(sorted(couplings, key=lambda c: c.follower_velocity))
 
 
 def _find_frame(plant, name: str):
