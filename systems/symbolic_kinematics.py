@@ -305,7 +305,11 @@ def _fold(J: np.ndarray, couplings) -> np.ndarray:
         return J
     folded = np.array(J, copy=True)
     for c in couplings:
-        folded[:, c.independent_velocity] = folded[:, c.independent_velocity] + c.ratio * J[:, c.follower_velocity]
+        # Entry by entry: numpy's object-array arithmetic raises spurious floating-point warnings.
+        for row in range(folded.shape[0]):
+            folded[row, c.independent_velocity] = (
+                folded[row, c.independent_velocity] + float(c.ratio) * J[row, c.follower_velocity]
+            )
     for c in couplings:
         folded[:, c.follower_velocity] = Expression(0.0)
     return folded

@@ -591,7 +591,10 @@ class TreeTopology:
         satisfies the couplings, J v = fold_couplings(J) v; works on float and Expression arrays."""
         folded = np.array(J, copy=True)
         for c in self.couplings:
-            folded[:, c.independent_velocity] = folded[:, c.independent_velocity] + c.ratio * J[:, c.follower_velocity]
+            for row in range(folded.shape[0]):  # entry by entry: object arrays (Expressions) too
+                folded[row, c.independent_velocity] = (
+                    folded[row, c.independent_velocity] + float(c.ratio) * J[row, c.follower_velocity]
+                )
         for c in self.couplings:
             folded[:, c.follower_velocity] = 0.0
         return folded
