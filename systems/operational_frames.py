@@ -56,28 +56,52 @@ def resolve_frame(plant, name: str, model_instance: str = ""):
     if model_instance:
         instance = resolve_model_instance(plant, model_instance)
         if not plant.HasFrameNamed(name, instance):
-            raise ValueError(f"frame={name!r} is not a frame of model instance {model_instance!r}")
+            hint = _hint(model_frame_names(plant, [instance]))
+            raise ValueError(f"frame={name!r} is not a frame of model instance {model_instance!r} (frames: {hint})")
         return plant.GetFrameByName(name, instance)
     if not plant.HasFrameNamed(name):
-        names = _frame_names(plant)
-        hint = ", ".join(names[:12]) + (", ..." if len(names) > 12 else "")
-        raise ValueError(f"frame={name!r} is not a frame of the robot model (frames: {hint})")
+        raise ValueError(
+            f"frame={name!r} is not a frame of the robot model (frames: {_hint(model_frame_names(plant))})"
+        )
     try:
         return plant.GetFrameByName(name)
     except RuntimeError:
         raise ValueError(f"frame={name!r} is in several model instances: set model_instance") from None
 
 
-def _frame_names(plant) -> list[str]:
+def _hint(names: list[str], count: int = 16) -> str:
+    return ", ".join(names[:count]) + (", ..." if len(names) > count else "")
+
+
+def model_frame_names(plant, instances=None) -> list[str]:
+    """The frames a model file names, for a hint: its named frames (`<frame>`s), then its body
+    frames in model order; not Drake's own frames (the world, `__model__`, the frames Drake adds
+    for each joint, `<joint>_parent`, `<joint>_..._F`, ...).
+
+    Args:
+        instances: the model instances to list (default: every instance but the world's).
+    """
     from pydrake.multibody.tree import ModelInstanceIndex
 
-    names = set()
-    for i in range(plant.num_model_instances()):
-        for index in plant.GetFrameIndices(ModelInstanceIndex(i)):
-            name = plant.get_frame(index).name()
-            if name and not name.startswith("_"):
-                names.add(name)
-    return sorted(names)
+    if instances is None:
+        instances = [ModelInstanceIndex(i) for i in range(plant.num_model_instances())]
+    instances = [i for i in instances if i != plant.world_body().model_instance()]
+    joints = [plant.get_joint(j) for j in plant.GetJointIndices()]
+    joint_frames = {int(f.index()) for j in joints for f in (j.frame_on_parent(), j.frame_on_child())}
+    joint_prefixes = tuple(f"{j.name()}_" for j in joints)
+    named, bodies = [], []
+    for instance in instances:
+        for index in plant.GetFrameIndices(instance):
+            frame = plant.get_frame(index)
+            if frame.is_body_frame():
+                bodies.append(frame.name())
+            elif not (
+                int(index) in joint_frames
+                or frame.name().startswith("_")
+                or (frame.name().startswith(joint_prefixes) and frame.name().endswith(("_F", "_M")))
+            ):
+                named.append(frame.name())
+    return list(dict.fromkeys(named + bodies))
 
 
 class OperationalFrames:

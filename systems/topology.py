@@ -929,9 +929,10 @@ def _find_frame(plant, name: str):
         if plant.HasFrameNamed(name, instance):
             matches.append(plant.GetFrameByName(name, instance))
     if not matches:
-        available = sorted({plant.get_frame(FrameIndex(i)).name() for i in range(plant.num_frames())} - {""})
-        available = [n for n in available if not n.startswith("_")]
-        hint = ", ".join(available[:12]) + (", ..." if len(available) > 12 else "")
+        from systems.operational_frames import model_frame_names
+
+        available = model_frame_names(plant)
+        hint = ", ".join(available[:16]) + (", ..." if len(available) > 16 else "")
         raise ValueError(f"end effector {name!r} is not a frame of model {_model_names(plant)!r} (frames: {hint})")
     if len(matches) > 1:
         scoped = ", ".join(f.scoped_name().get_full() for f in matches)

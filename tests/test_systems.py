@@ -1,13 +1,17 @@
 """Unit tests of the LeafSystems: build the device under test, fix its inputs, compare its outputs."""
 
+import pathlib
+
 import numpy as np
 import pytest
 from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.analysis import Simulator
 
+from diagrams.robot import make_controller_plant
+from diagrams.scenario import RobotConfig
 from systems.estimator import DynamicParameterEstimator, DynamicParameterEstimatorConfig
-from systems.operational_frames import OperationalFrameConfig
+from systems.operational_frames import OperationalFrameConfig, resolve_frame
 from systems.operational_space import operational_space_model
 from systems.pose_trajectory_source import (
     MakeSampledPoseTrajectorySource,
@@ -233,6 +237,32 @@ def test_unknown_operational_frame_is_named(puma):
     plant, *_ = puma
     with pytest.raises(ValueError, match=r"frame='gripper' is not a frame of the robot model"):
         make_estimator_with(plant, [OperationalFrameConfig(frame="gripper")])
+
+
+@pytest.mark.parametrize(
+    "file",
+    [
+        "package://opspace_models/iiwa14/iiwa14.urdf",  # two <frame>s; Drake adds a `<joint>_parent` frame per joint
+        str(pathlib.Path(__file__).parent / "data" / "trees" / "arm7_gripper.urdf"),  # a mimic joint: `_F`/`_M` frames
+    ],
+)
+def test_unknown_frame_hint_lists_the_frames_the_file_names(file):
+    """The hint lists the file's own frames, read off the file here: its <frame>s, then its links in
+    file order; none of Drake's (world, __model__, the frames Drake makes for joints)."""
+    import xml.etree.ElementTree as ElementTree
+
+    from diagrams.robot import make_parser, resolve_model_file
+
+    plant = make_controller_plant(RobotConfig(name="left", file=file))
+    root = ElementTree.parse(resolve_model_file(make_parser(plant), file)).getroot()
+    expected = [f.get("name") for f in root.iter("frame")] + [
+        link.get("name") for link in root.iter("link") if link.get("name") != "world"
+    ]
+    for model_instance in ("", "left"):
+        with pytest.raises(ValueError, match=r"is not a frame of") as error:
+            resolve_frame(plant, "gripper", model_instance)
+        listed = str(error.value).split("(frames: ", 1)[1].rstrip(")").split(", ")
+        assert listed == (expected if len(expected) <= 16 else expected[:16] + ["..."])
 
 
 def make_estimator_with(plant, frames):
