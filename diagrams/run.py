@@ -144,6 +144,32 @@ def dextrous_joint_metrics(log: dict, *, joints, center, lower, upper) -> dict:
     }
 
 
+def joint_limit_metrics(log: dict, plant, frames) -> dict:
+    """Closest approach to a position limit (rad, or m for a slide) of the limited joints that move
+    some operational frame (`joint_limit_margin_min`) and, on their own, of the other limited
+    joints, such as gripper fingers (`off_chain_joint_limit_margin_min`)."""
+    lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+    limited = np.isfinite(lower) & np.isfinite(upper)
+    on_chain = np.zeros(plant.num_positions(), dtype=bool)
+    parent_joint = {plant.get_joint(j).child_body().index(): plant.get_joint(j) for j in plant.GetJointIndices()}
+    for k in range(frames.num_frames):
+        body = frames.frame(k).body().index()
+        while body in parent_joint:
+            joint = parent_joint[body]
+            on_chain[joint.position_start() : joint.position_start() + joint.num_positions()] = True
+            body = joint.parent_body().index()
+    q = log["q"]
+    metrics = {}
+    for name, group in (
+        ("joint_limit_margin_min", limited & on_chain),
+        ("off_chain_joint_limit_margin_min", limited & ~on_chain),
+    ):
+        if group.any():
+            margins = np.minimum(q[:, group] - lower[group], upper[group] - q[:, group])
+            metrics[name] = float(np.min(margins))
+    return metrics
+
+
 def rotation_errors(log: dict, servo) -> np.ndarray | None:
     """‖e_rot‖ in each frame's controlled rotational directions (samples × frames); None when no
     frame controls a rotation."""
@@ -192,10 +218,7 @@ def compute_metrics(log: dict, built: BuiltDiagram, scenario: Scenario, wall_tim
         metrics["rotation_error_max"] = float(rotation.max())
     lower_q = built.controller_plant.GetPositionLowerLimits()
     upper_q = built.controller_plant.GetPositionUpperLimits()
-    limited = np.isfinite(lower_q) & np.isfinite(upper_q)
-    if limited.any():
-        q = log["q"][:, limited]
-        metrics["joint_limit_margin_min"] = float(np.min(np.minimum(q - lower_q[limited], upper_q[limited] - q)))
+    metrics |= joint_limit_metrics(log, built.controller_plant, frames)
     if built.dextrous is not None:
         joints = built.dextrous.joint_indices
         metrics |= dextrous_joint_metrics(

@@ -134,7 +134,8 @@ METRIC_UNITS = {
     "force_error_max_after_settling": ("N", 1.0, "N", "largest force error norm while holding"),
     "force_setpoint": ("N", 1.0, "N", "largest desired wrench norm while holding"),
     "force_hold_start": ("s", 1.0, "s", "holding starts: last set-point + settle time"),
-    "joint_limit_margin_min": ("rad", 1.0, "rad", "closest approach of any joint to a position limit"),
+    "joint_limit_margin_min": ("rad", 1.0, "rad", "closest approach of a joint moving an operational frame to a limit"),
+    "off_chain_joint_limit_margin_min": ("rad", 1.0, "rad", "closest approach of an off-chain joint to a limit"),
     "dextrous_joint_margin_min": ("rad", 1.0, "rad", "closest approach of a dextrous (micro) joint to a limit"),
     "dextrous_center_deviation_max": ("1", 100.0, "%", "largest |q - centre c_i| of a dextrous joint / half range"),
 }

@@ -146,6 +146,10 @@ class OperationalFrames:
     def configs(self) -> list[OperationalFrameConfig]:
         return self._configs
 
+    def frame(self, k: int):
+        """The plant frame F of operational frame k."""
+        return self._frames[k]
+
     def rows(self, k: int) -> np.ndarray:
         """The spatial rows (into [ω; v]) kept for frame k."""
         return self._rows[k]

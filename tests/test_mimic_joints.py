@@ -422,3 +422,58 @@ def test_a_mimic_plant_without_its_mimic_joints_is_refused_in_one_line(models):
             ],
             ignore_constraints=True,
         )
+
+
+# ---------------------------------------------------------------- joint-limit metrics of an arm with a gripper
+
+
+def test_joint_limit_margin_reports_the_arm_and_the_gripper_on_its_own(tmp_path):
+    """The arm holds its hand near a pose while its fingers rest 2 mm from their closed limit:
+    `joint_limit_margin_min` is the arm's (the joints that move the operational frame), the
+    fingers' is `off_chain_joint_limit_margin_min`; both recomputed here from the log and the
+    file's <limit>s (same arithmetic on the same numbers: equal to round-off)."""
+    from diagrams.run import run_scenario
+    from diagrams.scenario import load_scenario
+
+    path = tmp_path / "arm_gripper.yaml"
+    path.write_text(
+        f"""
+description: a 7-DoF arm with a parallel gripper moves its hand 3 cm
+duration: 0.5
+plant:
+  time_step: 0.001
+  discrete_contact_approximation: sap
+robots:
+- name: panda
+  file: {ARM}
+  initial_positions: [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8, 0.002, 0.002]
+operational_frames:
+- frame: panda_hand
+servo:
+  tasks:
+  - kp: [100.0]
+    kv: [20.0]
+trajectories:
+- key_poses:
+  - {{time: 0.4, xyz: [0.50, 0.02, 0.58], rpy: null}}
+"""
+    )
+    result = run_scenario(load_scenario(str(path)))
+    plant = result.built.controller_plant
+    limits = {
+        joint.get("name"): (float(joint.find("limit").get("lower")), float(joint.find("limit").get("upper")))
+        for joint in ElementTree.parse(ARM).getroot().iter("joint")
+        if joint.find("limit") is not None
+    }
+
+    def margin(names):
+        columns = [plant.GetJointByName(n).position_start() for n in names]
+        lower, upper = np.array([limits[n][0] for n in names]), np.array([limits[n][1] for n in names])
+        q = result.log["q"][:, columns]
+        return np.min(np.minimum(q - lower, upper - q))
+
+    arm = [f"panda_joint{i}" for i in range(1, 8)]
+    fingers = ["panda_finger_joint1", "panda_finger_joint2"]
+    assert margin(fingers) < 0.01 < margin(arm)  # the case this test is about: the slides are closest
+    np.testing.assert_allclose(result.metrics["joint_limit_margin_min"], margin(arm), rtol=1e-12)
+    np.testing.assert_allclose(result.metrics["off_chain_joint_limit_margin_min"], margin(fingers), rtol=1e-12)
