@@ -31,8 +31,10 @@ def test_the_box_follows_its_trajectory_within_a_millimetre(carried):
 def test_no_limit_is_exceeded(carried):
     metrics = carried.metrics
     assert metrics["torque_ratio_max"] < 1.0 and metrics["effort_limited_fraction"] == 0.0
-    # Every joint with limits, the gripper's fingers (0 to 40 mm) among them, stays inside them.
+    # Every joint with limits stays inside them: the arms' joints, and the gripper's fingers
+    # (0 to 40 mm), which move no operational frame and are reported on their own.
     assert metrics["joint_limit_margin_min"] > 0.0
+    assert metrics["off_chain_joint_limit_margin_min"] > 0.0
     assert metrics["non_finite_held_samples"] == 0
 
 
