@@ -3,9 +3,9 @@
 `tree_report_text` loads any URDF or SDFormat file the way the controller does
 (`diagrams.robot.make_controller_plant`: a base that is not joined to the world is welded to it),
 decomposes it into one sub-model per end effector (`systems.topology.TreeTopology`, with the mimic
-joints the file states as couplings), derives each
-sub-model's and the whole tree's symbolic pose and Jacobian from the plant
-(`systems.symbolic_kinematics`) and returns the printed topology and operation-count table.
+joints the file states as couplings), derives each sub-model's and the whole tree's symbolic pose
+and Jacobian from the plant (`systems.symbolic_kinematics`) and returns the printed topology and
+operation-count table.
 """
 
 from __future__ import annotations

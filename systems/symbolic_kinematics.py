@@ -55,7 +55,7 @@ from pydrake.multibody.tree import FixedOffsetFrame_, FrameIndex, JacobianWrtVar
 from pydrake.symbolic import Expression, Variable
 
 from systems.expression_graph import DEFAULT_TOLERANCE, CleaningReport, ExpressionGraph, OperationCount
-from systems.topology import TreeTopology
+from systems.topology import TreeTopology, fold_couplings
 
 PARTS = ("pose", "jacobian", "all")
 
@@ -276,7 +276,7 @@ def derive_kinematics(
         frame = symbolic.get_frame(FrameIndex(frame_index))
         X_WE = frame.CalcPoseInWorld(context)
         J_WE = symbolic.CalcJacobianSpatialVelocity(context, JacobianWrtVariable.kV, frame, np.zeros(3), world, world)
-        J_WE = _fold(J_WE, couplings)
+        J_WE = fold_couplings(J_WE, couplings)
         derived[effector] = (X_WE.rotation().matrix(), X_WE.translation(), J_WE[:, velocity_columns])
     derivation_seconds = time.perf_counter() - start
     start = time.perf_counter()
@@ -297,22 +297,6 @@ def derive_kinematics(
         derivation_seconds=derivation_seconds,
         conversion_seconds=conversion_seconds,
     )
-
-
-def _fold(J: np.ndarray, couplings) -> np.ndarray:
-    """J with each follower's column, times its ratio, added to its independent joint's and zeroed."""
-    if not couplings:
-        return J
-    folded = np.array(J, copy=True)
-    for c in couplings:
-        # Entry by entry: numpy's object-array arithmetic raises spurious floating-point warnings.
-        for row in range(folded.shape[0]):
-            folded[row, c.independent_velocity] = (
-                folded[row, c.independent_velocity] + float(c.ratio) * J[row, c.follower_velocity]
-            )
-    for c in couplings:
-        folded[:, c.follower_velocity] = Expression(0.0)
-    return folded
 
 
 def derive_submodel_kinematics(

@@ -589,15 +589,7 @@ class TreeTopology:
         """J (rows × nv, w.r.t. the plant's v) folded onto the independent velocities: each follower's
         column, times its ratio, added to its independent joint's column, then zeroed. For v that
         satisfies the couplings, J v = fold_couplings(J) v; works on float and Expression arrays."""
-        folded = np.array(J, copy=True)
-        for c in self.couplings:
-            for row in range(folded.shape[0]):  # entry by entry: object arrays (Expressions) too
-                folded[row, c.independent_velocity] = (
-                    folded[row, c.independent_velocity] + float(c.ratio) * J[row, c.follower_velocity]
-                )
-        for c in self.couplings:
-            folded[:, c.follower_velocity] = 0.0
-        return folded
+        return fold_couplings(J, self.couplings)
 
     def column_blocks(self) -> tuple[ColumnBlock, ...]:
         """The stacked (folded) Jacobian's independent columns grouped by the set of effectors that
@@ -844,6 +836,21 @@ def _model_names(plant) -> str:
     if not names:
         names = ["DefaultModelInstance"]
     return ", ".join(names)
+
+
+def fold_couplings(J: np.ndarray, couplings) -> np.ndarray:
+    """`TreeTopology.fold_couplings` for any JointCouplings (indices of J's columns)."""
+    folded = np.array(J, copy=True)
+    # Entry by entry: numpy's object-array arithmetic (Expressions) raises spurious FP warnings.
+    for c in couplings:
+        for row in range(folded.shape[0]):
+            folded[row, c.independent_velocity] = (
+                folded[row, c.independent_velocity] + float(c.ratio) * J[row, c.follower_velocity]
+            )
+    for c in couplings:
+        for row in range(folded.shape[0]):
+            folded[row, c.follower_velocity] = 0.0 * J[row, c.follower_velocity]
+    return folded
 
 
 def _find_joint(plant, name: str, role: str):
