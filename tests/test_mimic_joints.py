@@ -188,10 +188,10 @@ def test_drake_makes_each_mimic_a_coupler_that_holds_as_the_file_states(models):
     for follower in followers:
         independent, ratio, bias = facts.independent(follower)
         assert independent == "l_finger_a"
-        # SAP's coupler is a near-rigid compliant constraint: it holds to ~1e-6 rad here; a wrong
-        # reading of multiplier or offset would be off by ≥ 0.05 rad.
+        # SAP's coupler is a near-rigid compliant constraint: measured within 1.1e-11 rad here; a
+        # wrong reading of the multiplier or offset would be off by >= 0.05 rad.
         np.testing.assert_allclose(
-            q[plant.GetJointByName(follower).position_start()], ratio * q_leader + bias, atol=1e-4
+            q[plant.GetJointByName(follower).position_start()], ratio * q_leader + bias, atol=1e-8
         )
 
 
