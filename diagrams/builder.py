@@ -332,7 +332,7 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         # The servo reads its reference only at its ticks: a C++ source exact there.
         source = builder.AddSystem(
             MakeSampledPoseTrajectorySource(
-                trajectory=trajectory, period=1.0 / scenario.servo.rate, lookahead=lookahead
+                trajectory=trajectory, period=1.0 / scenario.servo.rate, lookahead=lookahead, until=scenario.duration
             )
         )
         source.set_name(f"desired_motion_{k}")
@@ -402,7 +402,8 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
     if scenario.allocator is not None:
         if not augmented:
             raise ValueError("allocator needs an object: it splits the augmented object's force among its grasps")
-        config = dataclasses.replace(scenario.allocator, offset=0.5 / scenario.allocator.rate)
+        rate = scenario.allocator.rate  # a bad rate is the allocator's to name
+        config = dataclasses.replace(scenario.allocator, offset=0.5 / rate if rate > 0 else 0.0)
         allocator = builder.AddSystem(AugmentedObjectAllocator(plant=controller_plant, frames=frames, config=config))
         allocator.set_name("allocator")
         builder.Connect(state, allocator.get_estimated_state_input_port())

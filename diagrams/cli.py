@@ -6,8 +6,12 @@
     opspace report [RUN_DIR]... [--out DIR]
     opspace tree MODEL_FILE [--effector FRAME]... [--package NAME=FOLDER]...
 
-Bad input (an unknown scenario or key, a missing file, an unknown frame, gains of the wrong shape,
-a NaN in a setting) prints one line naming the bad value on stderr and exits with status 2.
+Bad input (an unknown scenario or key, a missing or broken file, an unknown frame, gains of the
+wrong shape, a NaN in a setting, a run past --max-ticks or --max-memory, an unusable --out) prints
+one line naming the setting as written on stderr and exits with status 2, before anything is
+simulated or written. Ctrl-C (SIGINT) and SIGTERM exit quietly with 130 and 143, leaving the
+output folder as it was. Log lines (the actuators added to a model, Drake's warnings) go to
+stderr only once the input is accepted, all of them with --verbose.
 """
 
 from __future__ import annotations
@@ -16,15 +20,36 @@ import argparse
 import logging
 import math
 import pathlib
+import signal
 import sys
 
 EXIT_BAD_INPUT = 2
+EXIT_FAILED = 1
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, with its usage errors as one line and exit status 2 like every other bad input."""
+
+    def error(self, message):
+        print(f"opspace: error: {message} (see {self.prog} --help)", file=sys.stderr)
+        raise SystemExit(EXIT_BAD_INPUT)
+
+
+def _positive(text: str) -> float:
+    value = float(text)
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(text)
+    return value
+
+
+_positive.__name__ = "positive number"
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="opspace", description="Operational-space control as Drake systems.")
+    parser = _Parser(prog="opspace", description="Operational-space control as Drake systems.")
     parser.add_argument("--traceback", action="store_true", help="show the full traceback of an error")
-    commands = parser.add_subparsers(dest="command", required=True)
+    parser.add_argument("--verbose", action="store_true", help="log every step (INFO), as it happens")
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     commands.add_parser("list", help="list the built-in scenarios")
     run = commands.add_parser("run", help="simulate a scenario and write scenario.yaml, log.npz, metrics.json")
     run.add_argument("scenario", help="a built-in scenario name or a YAML scenario file")
@@ -38,6 +63,20 @@ def _parser() -> argparse.ArgumentParser:
     )
     run.add_argument("--out", type=pathlib.Path, default=None, help="output folder (default: runs/<scenario>)")
     run.add_argument("--quiet", action="store_true", help="no progress lines")
+    run.add_argument(
+        "--max-ticks",
+        type=_positive,
+        default=WORK_LIMITS_DEFAULT["max_ticks"],
+        help="refuse a run needing more periodic updates (plant steps, servo and estimator ticks, logged samples)"
+        " than this (default %(default).3g)",
+    )
+    run.add_argument(
+        "--max-memory",
+        type=_positive,
+        default=WORK_LIMITS_DEFAULT["max_memory_mb"],
+        metavar="MB",
+        help="refuse a run whose logs would need more memory than this, MB (default %(default)g)",
+    )
     run.add_argument("--meshcat", action="store_true", help="watch the run live in Drake's Meshcat (prints its URL)")
     export = commands.add_parser("export", help="write a run's log.npz as labelled columns")
     export.add_argument("run_dir", type=pathlib.Path, help="a folder `opspace run` wrote")
@@ -99,18 +138,24 @@ def _list() -> int:
 
 
 def _run(args) -> int:
-    from diagrams.run import run_scenario
+    from diagrams.outputs import check_output_folder
     from diagrams.scenario import load_scenario
 
     scenario = load_scenario(args.scenario, args.overrides)
     out = args.out if args.out is not None else pathlib.Path("runs") / scenario.name
+    check_output_folder(out, setting="--out" if args.out is not None else "output folder")
+
+    from diagrams.run import run_scenario
+    from diagrams.validation import WorkLimits
+
     meshcat = None
     if args.meshcat:
         from diagrams.visualization import MakeMeshcat
 
         meshcat = MakeMeshcat(live=True)
         print(f"meshcat: {meshcat.web_url()}", flush=True)
-    result = run_scenario(scenario, out, progress=not args.quiet, meshcat=meshcat)
+    limits = WorkLimits(max_ticks=args.max_ticks, max_memory_mb=args.max_memory)
+    result = run_scenario(scenario, out, progress=not args.quiet, meshcat=meshcat, limits=limits, on_start=_LOG.accept)
     metrics = result.metrics
     summary = ", ".join(
         f"{key}={metrics[key]:.4g}"
@@ -152,9 +197,86 @@ def _report(args) -> int:
     return 0
 
 
+# The defaults of diagrams.validation.WorkLimits, without importing pydrake to build the parser.
+WORK_LIMITS_DEFAULT = {"max_ticks": 5e6, "max_memory_mb": 2000.0}
+
+
+class _HeldLog(logging.Handler):
+    """Holds log records until the input is accepted (`accept`), then writes them as they come.
+
+    An error in the input is then exactly one line on stderr, without the warnings and notes
+    that loading the bad input produced on the way.
+    """
+
+    def __init__(self):
+        super().__init__()
+        self.setFormatter(logging.Formatter("opspace: %(message)s"))
+        self._held = []
+        self._holding = True
+
+    def emit(self, record):
+        if self._holding:
+            self._held.append(record)
+        else:
+            print(self.format(record), file=sys.stderr, flush=True)
+
+    def accept(self):
+        self._holding = False
+        held, self._held = self._held, []
+        for record in held:
+            self.emit(record)
+
+    def drop(self):
+        self._held = []
+
+
+_LOG = _HeldLog()
+_SIGNALS = {signal.SIGINT: 130, signal.SIGTERM: 143}
+_received = []  # the first interrupting signal, once one arrived
+
+
+def _on_signal(signum, frame):
+    """The first SIGINT or SIGTERM interrupts (cleanup runs in `finally` blocks); later ones
+    wait for that cleanup to finish."""
+    if _received:
+        return
+    _received.append(signum)
+    raise KeyboardInterrupt
+
+
+def _configure_logging(verbose: bool) -> None:
+    root = logging.getLogger()
+    for handler in list(root.handlers):
+        if isinstance(handler, _HeldLog):
+            root.removeHandler(handler)
+    _LOG.drop()
+    _LOG._holding = not verbose
+    _LOG.setLevel(logging.INFO if verbose else logging.WARNING)
+    root.addHandler(_LOG)
+    root.setLevel(logging.INFO)
+    logging.getLogger("drake").setLevel(logging.INFO if verbose else logging.WARNING)
+
+
+def _one_line(error: BaseException) -> str:
+    return next((line.strip() for line in str(error).strip().splitlines() if line.strip()), type(error).__name__)
+
+
 def main(argv=None) -> int:
-    logging.basicConfig(level=logging.INFO, format="opspace: %(message)s", stream=sys.stderr)
-    args = _parser().parse_args(argv)
+    _received.clear()
+    previous = {number: signal.signal(number, _on_signal) for number in _SIGNALS}
+    try:
+        return _main(argv)
+    finally:
+        for number, handler in previous.items():
+            signal.signal(number, handler)
+
+
+def _main(argv) -> int:
+    try:
+        args = _parser().parse_args(argv)
+    except KeyboardInterrupt:
+        return _interrupted()
+    _configure_logging(args.verbose)
     try:
         if args.command == "list":
             return _list()
@@ -166,21 +288,37 @@ def main(argv=None) -> int:
             return _report(args)
         if args.command == "tree":
             return _tree(args)
-    except ValueError as error:
-        if args.traceback:
-            raise
-        print(f"opspace: error: {str(error).strip().splitlines()[0]}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except RuntimeError as error:  # Drake refused something the checks above let through
-        if args.traceback:
-            raise
-        first = next((line for line in str(error).strip().splitlines() if line.strip()), type(error).__name__)
-        print(f"opspace: error: {first}", file=sys.stderr)
-        return 1
     except KeyboardInterrupt:
-        print("opspace: interrupted", file=sys.stderr)
-        return 130
-    return 1
+        return _interrupted()
+    except BaseException as error:
+        if _received:  # an interrupt that surfaced as another error (an ImportError in pydrake's import)
+            return _interrupted()
+        if isinstance(error, SystemExit):
+            raise
+        if args.traceback:
+            raise
+        _LOG.drop()
+        if isinstance(error, ValueError):
+            print(f"opspace: error: {_one_line(error)}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        if isinstance(error, (RuntimeError, OSError)):  # Drake at run time; the disk while writing
+            print(f"opspace: error: {_one_line(error)}", file=sys.stderr)
+            return EXIT_FAILED
+        print(
+            f"opspace: internal error: {type(error).__name__}: {_one_line(error)} (--traceback shows where)",
+            file=sys.stderr,
+        )
+        return EXIT_FAILED
+    finally:
+        _LOG.accept()
+    return EXIT_FAILED
+
+
+def _interrupted() -> int:
+    signum = _received[0] if _received else signal.SIGINT
+    _LOG.drop()
+    print("opspace: interrupted", file=sys.stderr)
+    return _SIGNALS[signum]
 
 
 if __name__ == "__main__":

@@ -4,11 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 import pathlib
-import shutil
 import sys
-import tempfile
 import time
 
 import numpy as np
@@ -16,7 +13,9 @@ from pydrake.systems.analysis import Simulator
 
 from diagrams import log_columns
 from diagrams.builder import BuiltDiagram, build_diagram
+from diagrams.outputs import check_output_folder, publish_run, write_delay
 from diagrams.scenario import Scenario, save_scenario
+from diagrams.validation import WorkLimits, preflight
 from diagrams.visualization import MakeMeshcat, replay_html
 from systems.operational_space import rotation_error
 from systems.servo import DESIRED_MOTION_SIZE, STATUS_NON_FINITE_HELD, STATUS_TORQUE_SATURATED
@@ -227,19 +226,32 @@ def run_scenario(
     controller_plant=None,
     meshcat=None,
     replay: bool = True,
+    limits: WorkLimits | None = None,
+    on_start=None,
 ) -> RunResult:
-    """Builds, simulates and (when `out_dir` is given) writes a scenario's results atomically.
+    """Checks, builds, simulates and (when `out_dir` is given) publishes a scenario's results.
+
+    Everything that can be checked is checked before the simulation starts (`preflight`: the
+    numbers, the models, the work against `limits`; the output folder), so bad input costs no
+    simulated time and leaves nothing behind.
 
     Args:
         meshcat: a Meshcat to watch the run in live (`diagrams.visualization.MakeMeshcat`). A
             run with `out_dir` records into it (or into one of its own) for `replay.html`.
         replay: whether a run with `out_dir` also writes `replay.html` (about 2 MB; a study of
             many runs may leave it out).
+        limits: the work a run may ask for (`diagrams.validation.WorkLimits`).
+        on_start: called once the diagram is built, just before the simulation starts.
     """
+    preflight(scenario, limits)
+    if out_dir is not None:
+        check_output_folder(out_dir, setting="out_dir")
     live = meshcat is not None
     if meshcat is None and out_dir is not None and replay:
         meshcat = MakeMeshcat(live=False)
     built = build_diagram(scenario=scenario, controller_plant=controller_plant, meshcat=meshcat, live=live)
+    if on_start is not None:
+        on_start()
     reporter = _progress_printer(scenario.name) if progress else None
     wall = simulate(built, scenario.duration, progress=reporter)
     log = collect_log(built, scenario)
@@ -253,23 +265,24 @@ def run_scenario(
 
 
 def write_outputs(out_dir: pathlib.Path, scenario: Scenario, log: dict, metrics: dict, files=None) -> None:
-    """Writes scenario.yaml, log.npz and metrics.json (and `files`, name -> text, such as
-    replay.html) completely or not at all."""
-    out_dir = pathlib.Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    staging = pathlib.Path(tempfile.mkdtemp(prefix=".staging-", dir=out_dir))
-    try:
+    """Publishes scenario.yaml, log.npz and metrics.json (and `files`, name -> text, such as
+    replay.html) as one folder: `out_dir` is at every instant the complete previous run or the
+    complete new one (see `diagrams/outputs.py`)."""
+    # Strict JSON: a metric that could not be measured (NaN) is written as null.
+    strict = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in metrics.items()}
+    delay = write_delay()
+
+    def write(staging: pathlib.Path) -> None:
         save_scenario(scenario, staging / "scenario.yaml")
+        time.sleep(delay)
         np.savez_compressed(staging / "log.npz", **log)
-        # Strict JSON: a metric that could not be measured (NaN) is written as null.
-        strict = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in metrics.items()}
+        time.sleep(delay)
         (staging / "metrics.json").write_text(json.dumps(strict, indent=2, sort_keys=True, allow_nan=False) + "\n")
         for name, text in (files or {}).items():
             (staging / name).write_text(text, encoding="utf-8")
-        for name in ("scenario.yaml", "log.npz", "metrics.json", *(files or {})):
-            os.replace(staging / name, out_dir / name)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
+        time.sleep(delay)
+
+    publish_run(out_dir, write)
 
 
 def _progress_printer(name: str):

@@ -4,10 +4,10 @@ A scenario file is a YAML map whose keys are the fields of `Scenario`; an unknow
 error, a missing one keeps its default. `--set dotted.key=value` overrides apply on top.
 """
 
-import copy
 import dataclasses
 import math
 import pathlib
+import re
 import typing
 
 from pydrake.common.schema import Transform
@@ -15,6 +15,7 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.multibody.parsing import ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
 
+from diagrams.validation import check_numbers
 from systems.allocator import AugmentedObjectAllocatorConfig
 from systems.dextrous_null_space import DextrousNullSpaceConfig
 from systems.estimator import DynamicParameterEstimatorConfig
@@ -315,33 +316,72 @@ def load_scenario(name_or_file: str, overrides: typing.Sequence[str] = ()) -> Sc
             if path.suffix in (".yaml", ".yml") or "/" in name_or_file:
                 raise ValueError(f"scenario file {name_or_file!r} does not exist")
             raise ValueError(f"scenario={name_or_file!r} is neither a built-in scenario ({known}) nor a file")
-    text = path.read_text()
-    try:
-        import yaml
-
-        tree = yaml.load(text, Loader=_drake_yaml_loader()) or {}
-    except Exception as error:  # a YAML syntax error
-        raise ValueError(f"scenario file {str(path)!r} is not valid YAML: {_first_line(error)}") from None
+    text = _read_scenario_text(path)
+    tree = _parse_yaml(text, f"scenario file {str(path)!r}")
     if not isinstance(tree, dict):
         raise ValueError(f"scenario file {str(path)!r} does not hold a YAML map")
-    base_tree = copy.deepcopy(tree)
-    for override in overrides:
+    base_error = _load_error(Scenario, tree)
+    if base_error is not None:  # the file itself is broken, whatever the overrides
+        raise ValueError(f"scenario file {str(path)!r}: {_locate_error(Scenario, tree, base_error)}")
+    for override in overrides:  # one at a time, so the one that breaks the scenario is named
         _apply_override(tree, override)
-    try:
-        scenario = yaml_load_typed(schema=Scenario, data=_dump_tree(tree))
-    except Exception as error:
-        for override in overrides:  # name the override that breaks it, if one does
-            single = copy.deepcopy(base_tree)
-            _apply_override(single, override)
-            if _load_error(Scenario, single) is not None:
-                raise ValueError(f"--set {override}: {_first_line(_load_error(Scenario, single))}") from None
-        where = _locate_error(Scenario, tree)
-        raise ValueError(f"scenario {str(path)!r}: {where}{_first_line(error)}") from None
+        error = _load_error(Scenario, tree)
+        if error is not None:
+            raise ValueError(f"--set {override}: {_locate_error(Scenario, tree, error)}")
+    scenario = yaml_load_typed(schema=Scenario, data=_dump_tree(tree))
     if not scenario.name:
         scenario.name = path.stem
     _resolve_relative_paths(scenario, path.parent)
     validate_scenario(scenario)
     return scenario
+
+
+def _read_scenario_text(path: pathlib.Path) -> str:
+    if path.is_dir():
+        raise ValueError(f"scenario file {str(path)!r} is a folder, not a YAML file")
+    try:
+        return path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as error:
+        byte = error.object[error.start]
+        raise ValueError(
+            f"scenario file {str(path)!r} is not a text (UTF-8) YAML file: byte {error.start} is {byte:#04x}"
+        ) from None
+    except OSError as error:
+        raise ValueError(f"scenario file {str(path)!r} cannot be read: {error.strerror}") from None
+
+
+def _parse_yaml(text: str, what: str):
+    """The YAML tree of `text` (Drake's tags kept); ValueError for syntax errors and repeated keys."""
+    import yaml
+
+    try:
+        node = yaml.compose(text, Loader=_drake_yaml_loader())
+    except yaml.YAMLError as error:
+        raise ValueError(f"{what} is not valid YAML: {' '.join(str(error).split())}") from None
+    if node is None:
+        return {}
+    _refuse_repeated_keys(node, what, "")
+    return yaml.load(text, Loader=_drake_yaml_loader())
+
+
+def _refuse_repeated_keys(node, what: str, path: str) -> None:
+    """PyYAML keeps the last of repeated keys silently; a scenario refuses them."""
+    import yaml
+
+    if isinstance(node, yaml.MappingNode):
+        seen = {}
+        for key_node, value_node in node.value:
+            key = key_node.value if isinstance(key_node, yaml.ScalarNode) else str(key_node)
+            where = f"{path}.{key}" if path else str(key)
+            if key in seen:
+                raise ValueError(
+                    f"{what}: {where} is given twice (lines {seen[key] + 1} and {key_node.start_mark.line + 1})"
+                )
+            seen[key] = key_node.start_mark.line
+            _refuse_repeated_keys(value_node, what, where)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            _refuse_repeated_keys(item, what, f"{path}[{i}]")
 
 
 def save_scenario(scenario: Scenario, path: pathlib.Path) -> None:
@@ -356,19 +396,55 @@ def _load_error(schema, tree) -> Exception | None:
     return None
 
 
-def _locate_error(schema, tree, prefix: str = "") -> str:
-    """'key.path: ' of the first field whose value fails to load, found by loading field by field."""
-    if not isinstance(tree, dict) or not dataclasses.is_dataclass(schema):
-        return f"{prefix}: " if prefix else ""
-    hints = typing.get_type_hints(schema)
-    for key, value in tree.items():
-        if key not in hints or _load_error(schema, {key: value}) is None:
-            continue
-        field_type = hints[key]
-        if dataclasses.is_dataclass(field_type):
-            return _locate_error(field_type, value, f"{prefix}{key}.")
-        return f"{prefix}{key}: "
-    return f"{prefix.rstrip('.')}: " if prefix else ""
+def _schema_fields(schema) -> dict | None:
+    """Field name -> type of a dataclass or of a Drake schema struct (Transform, ModelDirective)."""
+    if dataclasses.is_dataclass(schema):
+        return typing.get_type_hints(schema)
+    names = getattr(schema, "__fields__", None)
+    if isinstance(names, tuple) and all(hasattr(n, "name") for n in names):
+        return {n.name: n.type for n in names}
+    return None
+
+
+def _unwrap_optional(schema):
+    if typing.get_origin(schema) is typing.Union:
+        options = [a for a in typing.get_args(schema) if a is not type(None)]
+        if len(options) == 1:
+            return options[0]
+    return schema
+
+
+def _error_path(schema, tree, path: str = "") -> tuple[str, object, bool]:
+    """(dotted path, value, unknown key?) of the deepest value under `path` that fails to load."""
+    schema = _unwrap_optional(schema)
+    fields = _schema_fields(schema)
+    if fields is not None and isinstance(tree, dict):
+        for key, value in tree.items():
+            where = f"{path}.{key}" if path else str(key)
+            if key not in fields:
+                return where, value, True
+            if _load_error(schema, {key: value}) is not None:
+                return _error_path(fields[key], value, where)
+        return path, tree, False
+    item = typing.get_args(schema)[0] if typing.get_origin(schema) is list else None
+    if item is not None and isinstance(tree, list) and _schema_fields(_unwrap_optional(item)) is not None:
+        for i, value in enumerate(tree):
+            if not isinstance(value, dict) or _load_error(_unwrap_optional(item), value) is not None:
+                return _error_path(item, value, f"{path}[{i}]")
+    return path, tree, False
+
+
+def _locate_error(schema, tree, error: Exception) -> str:
+    """The load error, as '<dotted.path>: <what is wrong>'."""
+    path, value, unknown = _error_path(schema, tree)
+    if unknown:
+        parent = path.rsplit(".", 1)[0] if "." in path else ""
+        return f"{path} is not a setting" + (f" of {parent}" if parent else "") + f" ({_first_line(error)})"
+    if not path:
+        return _first_line(error)
+    shown = value.value if isinstance(value, _Tagged) else value
+    text = repr(shown)
+    return f"{path}={text if len(text) <= 60 else text[:57] + '...'}: {_first_line(error)}"
 
 
 def _first_line(error: Exception) -> str:
@@ -419,6 +495,19 @@ def _dump_tree(tree) -> str:
     return yaml.dump(tree, Dumper=Dumper, sort_keys=False)
 
 
+_OVERRIDE_KEY = re.compile(r"[A-Za-z_]\w*(\[\d+\])*(\.[A-Za-z_]\w*(\[\d+\])*)*")
+_OVERRIDE_PART = re.compile(r"([A-Za-z_]\w*)|\[(\d+)\]")
+
+
+def _from_working_directory(value):
+    """A relative model file or package folder given with --set is relative to where it is typed."""
+    if isinstance(value, str) and value and "://" not in value and not pathlib.Path(value).is_absolute():
+        return str(pathlib.Path(value).resolve())
+    if isinstance(value, dict):
+        return {k: _from_working_directory(v) for k, v in value.items()}
+    return value
+
+
 def _apply_override(tree: dict, override: str) -> None:
     """Sets `a.b[2].c=value` (value parsed as YAML) in the scenario's YAML tree."""
     import yaml
@@ -426,24 +515,18 @@ def _apply_override(tree: dict, override: str) -> None:
     if "=" not in override:
         raise ValueError(f"--set {override!r} is not of the form dotted.key=value")
     key, text = override.split("=", 1)
+    key = key.strip()
+    if not _OVERRIDE_KEY.fullmatch(key):
+        raise ValueError(f"--set {override!r}: {key!r} is not a dotted key like servo.tasks[0].kp")
     try:
-        value = yaml.safe_load(text) if text.strip() else ""
+        value = yaml.load(text, Loader=_drake_yaml_loader()) if text.strip() else ""
     except yaml.YAMLError:
         raise ValueError(f"--set {override!r}: {text!r} is not a YAML value") from None
     parts = []
-    for part in key.strip().split("."):
-        while "[" in part:
-            head, rest = part.split("[", 1)
-            if head:
-                parts.append(head)
-            index, part = rest.split("]", 1)
-            if not index.isdigit():
-                raise ValueError(f"--set {override!r}: index [{index}] is not a number")
-            parts.append(int(index))
-        if part:
-            parts.append(part)
-    if not parts:
-        raise ValueError(f"--set {override!r} names no key")
+    for name, index in _OVERRIDE_PART.findall(key):
+        parts.append(name if name else int(index))
+    if parts[-1] == "file" or "package_paths" in parts:
+        value = _from_working_directory(value)
     node = tree
     for i, part in enumerate(parts[:-1]):
         following = parts[i + 1]
@@ -489,6 +572,7 @@ def _check_finite(name: str, values) -> None:
 
 def validate_scenario(scenario: Scenario) -> None:
     """Checks every number a run depends on; raises ValueError naming the first bad value."""
+    check_numbers(scenario)  # every number in the tree is finite, every pose a fixed rotation
     _check_finite("duration", scenario.duration)
     if scenario.duration <= 0:
         raise ValueError(f"duration={scenario.duration!r} must be positive")
@@ -502,6 +586,8 @@ def validate_scenario(scenario: Scenario) -> None:
     for k, robot in enumerate(scenario.robots):
         if not robot.file:
             raise ValueError(f"robots[{k}].file is empty: name a URDF or SDFormat file")
+        if not robot.default_effort_limit > 0:
+            raise ValueError(f"robots[{k}].default_effort_limit={robot.default_effort_limit!r} must be positive")
         _check_finite(f"robots[{k}].initial_positions", robot.initial_positions)
         _check_finite(f"robots[{k}].X_WB.translation", list(robot.X_WB.translation))
     _validate_robustness(scenario, names)
@@ -599,3 +685,7 @@ def _validate_task(scenario: Scenario, *, num_frames: int) -> None:
     _check_finite("logging.period", scenario.logging.period)
     if scenario.logging.period <= 0:
         raise ValueError(f"logging.period={scenario.logging.period!r} must be positive")
+    if scenario.metrics.force_settle_time < 0:
+        raise ValueError(f"metrics.force_settle_time={scenario.metrics.force_settle_time!r} must be >= 0")
+    if scenario.allocator is not None and not scenario.allocator.rate > 0:
+        raise ValueError(f"allocator.rate={scenario.allocator.rate!r} must be a positive number of Hz")

@@ -75,17 +75,29 @@ class PoseTrajectory:
         out[18:24] = dX_ds * (dds / duration**2)
         return out
 
-    def SampledAtTicks(self, *, period: float, lookahead: float = 0.0) -> PiecewisePolynomial:
+    def SampledAtTicks(
+        self, *, period: float, lookahead: float = 0.0, until: float | None = None
+    ) -> PiecewisePolynomial:
         """A zero-order hold whose value at every tick t = k·period is exactly Evaluate(t + lookahead).
 
         For a servo that reads its reference only at its ticks, this is the same reference as
         `Evaluate`, served by Drake's C++ `TrajectorySource` (no Python call per tick). The hold
         switches half a period before each tick, so a tick time computed with rounding error
         still reads its own sample; after the last key pose the final sample is held.
+
+        Args:
+            until: the last time the hold must serve (a simulation's duration), s; the samples
+                stop at the earlier of it and the last key pose, so a key pose far beyond the
+                simulated time costs nothing.
         """
         if not (np.isfinite(period) and period > 0):
             raise ValueError(f"period={period!r} must be a positive number of seconds")
-        count = int(np.ceil((self.end_time - lookahead) / period)) + 2
+        last = self.end_time - lookahead
+        if until is not None:
+            if not (np.isfinite(until) and until >= 0):
+                raise ValueError(f"until={until!r} must be a non-negative number of seconds")
+            last = min(last, until)
+        count = int(np.ceil(last / period)) + 2
         ticks = period * np.arange(max(count, 2))
         samples = np.column_stack([self.Evaluate(t + lookahead) for t in ticks])
         return PiecewisePolynomial.ZeroOrderHold(ticks - 0.5 * period, samples)
@@ -124,6 +136,8 @@ class PoseTrajectorySource(LeafSystem):
         output.SetFromVector(self._trajectory.Evaluate(context.get_time() + self._lookahead))
 
 
-def MakeSampledPoseTrajectorySource(*, trajectory: PoseTrajectory, period: float, lookahead: float = 0.0):
-    """A C++ `TrajectorySource` equal to `PoseTrajectorySource` at every tick k·period."""
-    return TrajectorySource(trajectory.SampledAtTicks(period=period, lookahead=lookahead))
+def MakeSampledPoseTrajectorySource(
+    *, trajectory: PoseTrajectory, period: float, lookahead: float = 0.0, until: float | None = None
+):
+    """A C++ `TrajectorySource` equal to `PoseTrajectorySource` at every tick k·period (up to `until`)."""
+    return TrajectorySource(trajectory.SampledAtTicks(period=period, lookahead=lookahead, until=until))
