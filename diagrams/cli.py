@@ -293,15 +293,15 @@ def _main(argv) -> int:
     except BaseException as error:
         if _received:  # an interrupt that surfaced as another error (an ImportError in pydrake's import)
             return _interrupted()
-        if isinstance(error, SystemExit):
-            raise
+        if isinstance(error, SystemExit) and (error.code is None or isinstance(error.code, int)):
+            raise  # argparse, or an explicit exit
         if args.traceback:
             raise
         _LOG.drop()
         if isinstance(error, ValueError):
             print(f"opspace: error: {_one_line(error)}", file=sys.stderr)
             return EXIT_BAD_INPUT
-        if isinstance(error, (RuntimeError, OSError)):  # Drake at run time; the disk while writing
+        if isinstance(error, (RuntimeError, OSError, SystemExit)):  # Drake at run time; the disk while writing
             print(f"opspace: error: {_one_line(error)}", file=sys.stderr)
             return EXIT_FAILED
         print(

@@ -4,6 +4,7 @@ A scenario file is a YAML map whose keys are the fields of `Scenario`; an unknow
 error, a missing one keeps its default. `--set dotted.key=value` overrides apply on top.
 """
 
+import copy
 import dataclasses
 import math
 import pathlib
@@ -15,7 +16,7 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.multibody.parsing import ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
 
-from diagrams.validation import check_numbers
+from diagrams.validation import check_numbers, check_plant
 from systems.allocator import AugmentedObjectAllocatorConfig
 from systems.dextrous_null_space import DextrousNullSpaceConfig
 from systems.estimator import DynamicParameterEstimatorConfig
@@ -320,20 +321,32 @@ def load_scenario(name_or_file: str, overrides: typing.Sequence[str] = ()) -> Sc
     tree = _parse_yaml(text, f"scenario file {str(path)!r}")
     if not isinstance(tree, dict):
         raise ValueError(f"scenario file {str(path)!r} does not hold a YAML map")
-    base_error = _load_error(Scenario, tree)
-    if base_error is not None:  # the file itself is broken, whatever the overrides
-        raise ValueError(f"scenario file {str(path)!r}: {_locate_error(Scenario, tree, base_error)}")
-    for override in overrides:  # one at a time, so the one that breaks the scenario is named
+    base_tree = copy.deepcopy(tree)
+    for override in overrides:
         _apply_override(tree, override)
-        error = _load_error(Scenario, tree)
-        if error is not None:
-            raise ValueError(f"--set {override}: {_locate_error(Scenario, tree, error)}")
-    scenario = yaml_load_typed(schema=Scenario, data=_dump_tree(tree))
+    try:
+        scenario = yaml_load_typed(schema=Scenario, data=_dump_tree(tree))
+    except Exception:
+        _name_the_load_error(path, base_tree, overrides)
+        raise
     if not scenario.name:
         scenario.name = path.stem
     _resolve_relative_paths(scenario, path.parent)
     validate_scenario(scenario)
     return scenario
+
+
+def _name_the_load_error(path: pathlib.Path, tree: dict, overrides) -> None:
+    """Raises the ValueError that names what fails to load: the file's own setting when the file
+    alone fails, else the first --set that breaks it (applied in order), and the dotted path."""
+    error = _load_error(Scenario, tree)
+    if error is not None:
+        raise ValueError(f"scenario file {str(path)!r}: {_locate_error(Scenario, tree, error)}")
+    for override in overrides:
+        _apply_override(tree, override)
+        error = _load_error(Scenario, tree)
+        if error is not None:
+            raise ValueError(f"--set {override}: {_locate_error(Scenario, tree, error)}")
 
 
 def _read_scenario_text(path: pathlib.Path) -> str:
@@ -361,7 +374,7 @@ def _parse_yaml(text: str, what: str):
     if node is None:
         return {}
     _refuse_repeated_keys(node, what, "")
-    return yaml.load(text, Loader=_drake_yaml_loader())
+    return _drake_yaml_loader()(text).construct_document(node)
 
 
 def _refuse_repeated_keys(node, what: str, path: str) -> None:
@@ -456,7 +469,7 @@ def _drake_yaml_loader():
     """A PyYAML loader that keeps Drake's tags (!Rpy, !AngleAxis, ...) as tagged maps."""
     import yaml
 
-    class Loader(yaml.SafeLoader):
+    class Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
         pass
 
     def construct_tagged(loader, tag_suffix, node):
@@ -481,7 +494,7 @@ class _Tagged:
 def _dump_tree(tree) -> str:
     import yaml
 
-    class Dumper(yaml.SafeDumper):
+    class Dumper(getattr(yaml, "CSafeDumper", yaml.SafeDumper)):
         pass
 
     def represent_tagged(dumper, data):
@@ -573,6 +586,7 @@ def _check_finite(name: str, values) -> None:
 def validate_scenario(scenario: Scenario) -> None:
     """Checks every number a run depends on; raises ValueError naming the first bad value."""
     check_numbers(scenario)  # every number in the tree is finite, every pose a fixed rotation
+    check_plant(scenario.plant)
     _check_finite("duration", scenario.duration)
     if scenario.duration <= 0:
         raise ValueError(f"duration={scenario.duration!r} must be positive")
@@ -581,8 +595,11 @@ def validate_scenario(scenario: Scenario) -> None:
     if not scenario.robots:
         raise ValueError("robots is empty: name at least one robot")
     names = [robot.name for robot in scenario.robots]
-    if len(set(names)) != len(names):
-        raise ValueError(f"robots have repeated names {names}: give each a distinct `name`")
+    for k, name in enumerate(names):
+        if name in names[:k]:
+            raise ValueError(
+                f"robots[{k}].name={name!r} is robots[{names.index(name)}].name too: give each robot a distinct name"
+            )
     for k, robot in enumerate(scenario.robots):
         if not robot.file:
             raise ValueError(f"robots[{k}].file is empty: name a URDF or SDFormat file")
@@ -661,6 +678,7 @@ def _validate_task(scenario: Scenario, *, num_frames: int) -> None:
         raise ValueError(f"trajectories has {len(scenario.trajectories)} entries for {num_frames} operational frames")
     for k, trajectory in enumerate(scenario.trajectories):
         previous = -math.inf if not trajectory.start_at_initial_pose else 0.0
+        previous_name = "the start (t = 0)"
         for j, key in enumerate(trajectory.key_poses):
             where = f"trajectories[{k}].key_poses[{j}]"
             _check_finite(f"{where}.time", key.time)
@@ -672,8 +690,8 @@ def _validate_task(scenario: Scenario, *, num_frames: int) -> None:
                 if len(key.rpy) != 3:
                     raise ValueError(f"{where}.rpy={key.rpy!r} must have 3 values")
             if key.time <= previous:
-                raise ValueError(f"{where}.time={key.time!r} must come after the previous key pose ({previous})")
-            previous = key.time
+                raise ValueError(f"{where}.time={key.time!r} must come after {previous_name}")
+            previous, previous_name = key.time, f"trajectories[{k}].key_poses[{j}].time={key.time!r}"
     if len(scenario.forces) > num_frames:
         raise ValueError(f"forces has {len(scenario.forces)} entries for {num_frames} frames")
     for k, force in enumerate(scenario.forces):

@@ -83,6 +83,28 @@ def check_numbers(value, path: str = "") -> None:
             raise ValueError(f"{path}.rotation is not a rotation (an !AngleAxis axis of zero length?)")
 
 
+# MultibodyPlantConfig's choices (Drake 1.51); Drake refuses others only once it builds the plant.
+_PLANT_CHOICES = {
+    "contact_model": ("point", "hydroelastic", "hydroelastic_with_fallback"),
+    "discrete_contact_approximation": ("", "tamsi", "sap", "similar", "lagged"),
+    "contact_surface_representation": ("triangle", "polygon"),
+}
+
+
+def check_plant(config, setting: str = "plant") -> None:
+    """The simulated plant's MultibodyPlantConfig, checked as Drake would when it builds it."""
+    for name, choices in _PLANT_CHOICES.items():
+        if getattr(config, name) not in choices:
+            raise ValueError(
+                f"{setting}.{name}={getattr(config, name)!r} is not one of {', '.join(map(repr, choices))}"
+            )
+    for name in ("penetration_allowance", "stiction_tolerance"):
+        if not getattr(config, name) > 0:
+            raise ValueError(f"{setting}.{name}={getattr(config, name)!r} must be positive")
+    if not config.sap_near_rigid_threshold >= 0:
+        raise ValueError(f"{setting}.sap_near_rigid_threshold={config.sap_near_rigid_threshold!r} must be >= 0")
+
+
 @dataclasses.dataclass
 class WorkLimits:
     """What a run may ask for before it is refused (the command line's --max-ticks, --max-memory).
@@ -314,7 +336,36 @@ def check_models(scenario):
                 resolve_frame(plant, grasp.frame, grasp.robot)
             except ValueError as error:
                 raise ValueError(f"object.grasps[{k}].{error}") from None
+    _check_controller_systems(scenario, plant, body if held is not None else None)
     return plant.num_positions(), plant.num_velocities()
+
+
+def _check_controller_systems(scenario, plant, object_body) -> None:
+    """Constructs the controller's systems on its model, as the builder will, for their own checks
+    of their configuration (gains, rates, joints, bounds), without the simulated plant."""
+    from diagrams.builder import load_inertia, operational_frames
+    from systems.allocator import AugmentedObjectAllocator
+    from systems.dextrous_null_space import DextrousNullSpace
+    from systems.estimator import DynamicParameterEstimator
+    from systems.servo import OperationalSpaceServo
+
+    frames = operational_frames(scenario)
+    augmented = scenario.object is not None
+    DynamicParameterEstimator(plant=plant, frames=frames, config=scenario.estimator)
+    OperationalSpaceServo(
+        plant=plant,
+        frames=frames,
+        config=scenario.servo,
+        augmented_object=augmented,
+        load_inertia=load_inertia(scenario, object_body) if augmented else None,
+    )
+    if scenario.dextrous is not None:
+        DextrousNullSpace(plant=plant, config=scenario.dextrous)
+    if scenario.allocator is not None:
+        if not augmented:
+            raise ValueError("allocator needs an object: it splits the augmented object's force among its grasps")
+        config = dataclasses.replace(scenario.allocator, offset=0.5 / scenario.allocator.rate)
+        AugmentedObjectAllocator(plant=plant, frames=frames, config=config)
 
 
 def preflight(scenario, limits: WorkLimits | None = None) -> None:
