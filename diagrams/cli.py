@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import logging
 import math
+import os
 import pathlib
 import signal
 import sys
@@ -262,13 +263,27 @@ def _one_line(error: BaseException) -> str:
 
 
 def main(argv=None) -> int:
+    """The command line. SIGINT and SIGTERM interrupt it quietly (exit 130, 143) from the start;
+    called as the program (`argv` None) it keeps ignoring them once its work is done, until the
+    process exits; called with `argv` (in-process) it restores the handlers it replaced."""
     _received.clear()
     previous = {number: signal.signal(number, _on_signal) for number in _SIGNALS}
     try:
-        return _main(argv)
+        code = _main(argv)
     finally:
-        for number, handler in previous.items():
-            signal.signal(number, handler)
+        if argv is None:
+            _received.append(0)  # done: a late signal no longer interrupts anything
+        else:
+            for number, handler in previous.items():
+                signal.signal(number, handler)
+    if argv is None and code in _SIGNALS.values():
+        # An interrupt inside Python code that an extension runs (pybind11's exec, in pydrake's
+        # import) marks it unhandled in the interpreter, which would then kill itself with SIGINT
+        # at exit, whatever we return: leave with our own status instead.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    return code
 
 
 def _main(argv) -> int:
@@ -285,6 +300,7 @@ def _main(argv) -> int:
         if args.command == "export":
             return _export(args)
         if args.command == "report":
+            _LOG.accept()  # a long job: its warnings as they come
             return _report(args)
         if args.command == "tree":
             return _tree(args)
