@@ -650,8 +650,10 @@ def _validate_robustness(scenario: Scenario, names: list[str]) -> None:
             raise ValueError(f"{where}.robot={payload.robot!r} is not one of the robots {names}")
         for name in ("mass", "radius"):
             _check_finite(f"{where}.{name}", getattr(payload, name))
-        if payload.mass < 0 or payload.radius <= 0:
-            raise ValueError(f"{where}: mass={payload.mass!r} must be >= 0 and radius={payload.radius!r} positive")
+        if payload.mass < 0:
+            raise ValueError(f"{where}.mass={payload.mass!r} must be >= 0")
+        if payload.radius <= 0:
+            raise ValueError(f"{where}.radius={payload.radius!r} must be positive")
         _check_finite(f"{where}.p_FCm", payload.p_FCm)
         if len(payload.p_FCm) != 3:
             raise ValueError(f"{where}.p_FCm={payload.p_FCm!r} must have 3 values")

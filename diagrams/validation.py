@@ -312,6 +312,19 @@ def check_models(scenario):
                 direction_indices(task.force_directions)
         except ValueError as error:
             raise ValueError(f"servo.tasks[{k}].force_directions: {error}") from None
+    model_error = getattr(scenario, "controller_model", None)
+    if model_error is not None:
+        from pydrake.multibody.tree import BodyIndex
+
+        links = {plant.get_body(BodyIndex(i)).name() for i in range(plant.num_bodies())}
+        for link in model_error.link_scales:
+            if link not in links:
+                raise ValueError(f"controller_model.link_scales[{link!r}]: {link!r} is not a link of the robots")
+        for k, payload in enumerate(model_error.unknown_payloads):
+            try:
+                resolve_frame(plant, payload.frame, payload.robot)
+            except ValueError as error:
+                raise ValueError(f"controller_model.unknown_payloads[{k}].{error}") from None
     held = scenario.object
     if held is not None:
         from pydrake.multibody.plant import MultibodyPlant
