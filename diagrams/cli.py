@@ -293,6 +293,7 @@ def _main(argv) -> int:
         return _interrupted()
     _configure_logging(args.verbose)
     try:
+        _import_uninterrupted(args.command)
         if args.command == "list":
             return _list()
         if args.command == "run":
@@ -328,6 +329,29 @@ def _main(argv) -> int:
     finally:
         _LOG.accept()
     return EXIT_FAILED
+
+
+# What each command imports: pydrake's C++ initialisation reports an interrupt during its import
+# as a crash on stderr (and the import fails), so these are imported with the signals held back.
+_IMPORTS = {
+    "list": ("diagrams.scenario",),
+    "run": ("diagrams.scenario", "diagrams.run"),
+    "report": ("diagrams.run", "reports.report", "reports.run_report"),
+    "tree": ("diagrams.tree",),
+}
+
+
+def _import_uninterrupted(command: str) -> None:
+    """Imports a command's modules with SIGINT and SIGTERM blocked; one that arrives meanwhile is
+    delivered once the imports are done (a second or two later) and ends the run quietly then."""
+    import importlib
+
+    held = signal.pthread_sigmask(signal.SIG_BLOCK, set(_SIGNALS))
+    try:
+        for module in _IMPORTS.get(command, ()):
+            importlib.import_module(module)
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
 
 
 def _interrupted() -> int:

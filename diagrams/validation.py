@@ -13,6 +13,7 @@ setting as the user wrote it (`robots[0].X_WB.rotation.deg`, `servo.rate`):
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import logging
 import math
@@ -381,10 +382,24 @@ def _check_controller_systems(scenario, plant, object_body) -> None:
         AugmentedObjectAllocator(plant=plant, frames=frames, config=config)
 
 
+@contextlib.contextmanager
+def _quietly():
+    """The builder loads the same files again and logs what it does then: the checks stay silent
+    (Drake's warnings still reach `_DrakeWarnings`, which listens on Drake's own logger)."""
+    opspace, drake = logging.getLogger("opspace"), logging.getLogger("drake")
+    saved = opspace.disabled, drake.propagate
+    opspace.disabled, drake.propagate = True, False
+    try:
+        yield
+    finally:
+        opspace.disabled, drake.propagate = saved
+
+
 def preflight(scenario, limits: WorkLimits | None = None) -> None:
     """All of the above, in order; what `run_scenario` does before it builds anything."""
     from diagrams.scenario import validate_scenario
 
     validate_scenario(scenario)  # starts with check_numbers; also for a Scenario made in code
-    nq, nv = check_models(scenario)
+    with _quietly():
+        nq, nv = check_models(scenario)
     check_work(scenario, limits or WorkLimits(), num_positions=nq, num_velocities=nv)

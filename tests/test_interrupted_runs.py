@@ -105,7 +105,7 @@ def test_signals_at_random_moments_leave_the_old_run_or_the_new_one(tmp_path):
             wait_for_staging(process, out)
             time.sleep(rng.uniform(0.0, 3 * WRITE_DELAY))
         elif when == "early":
-            time.sleep(rng.uniform(0.6, 1.2))
+            time.sleep(rng.uniform(0.3, 1.5))
         else:
             time.sleep(rng.uniform(0.6, 4.0))
         process.send_signal(signum)
