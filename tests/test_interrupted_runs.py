@@ -46,7 +46,7 @@ def start_run(out: pathlib.Path, duration: float) -> subprocess.Popen:
 
 def read_run(out: pathlib.Path) -> float:
     """Checks that `out` holds one complete run whose three files agree; returns its duration."""
-    assert sorted(p.name for p in out.iterdir()) == sorted(RUN_FILES)
+    assert {p.name for p in out.iterdir()} == {*RUN_FILES, "replay.html"}
     from diagrams.scenario import load_scenario
 
     scenario = load_scenario(str(out / "scenario.yaml"))
