@@ -502,6 +502,7 @@ def test_a_key_pose_far_beyond_the_run_costs_nothing(monkeypatch):
     assert [hold.get_number_of_segments() + 1 for hold in sampled] == [int(round(0.05 * 1000)) + 2]
 
 
+@pytest.mark.slow
 def test_as_a_user_runs_it(tmp_path):
     """A few rows again, through the real command in its own process (what CI's shell sees)."""
     rows = [
