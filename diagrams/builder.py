@@ -31,7 +31,7 @@ from diagrams.robot import (
     make_parser,
     robot_instance,
 )
-from diagrams.scenario import Scenario, TrajectoryConfig
+from diagrams.scenario import RobotConfig, Scenario, TrajectoryConfig
 from diagrams.visualization import AddVisualizer, force_drawing_scale
 from systems.allocator import AugmentedObjectAllocator
 from systems.dextrous_null_space import DextrousNullSpace
@@ -351,17 +351,22 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
     desired_wrench = _stack(builder, wrench_ports, "desired_wrench")
     builder.Connect(desired_wrench, servo.get_desired_wrench_input_port())
 
+    for k, (instance, robot_config) in enumerate(zip(robots, scenario.robots)):
+        wrist_sensor_joint(plant, instance, robot_config, setting=f"robots[{k}]")  # names a bad sensor_joint
     measured_ports = []
     for k, frame_config in enumerate(task_frames):
-        has_force = _force_controlled(scenario, k)
+        force_directions = [d for task in _tasks_of_frame(scenario, k) for d in task.force_directions]
         robot_config, instance = _robot_of_frame(plant, robots, scenario, frame_config)
-        if robot_config.sensor_joint and has_force:
-            if not plant.HasJointNamed(robot_config.sensor_joint, instance):
-                raise ValueError(
-                    f"robots[{scenario.robots.index(robot_config)}].sensor_joint={robot_config.sensor_joint!r} is not a joint"
-                    " of the robot"
-                )
-            joint = plant.GetJointByName(robot_config.sensor_joint, instance)
+        if force_directions:
+            # Force control needs a measured wrench: a weld with the robot's contact geometry beyond it.
+            joint = wrist_sensor_joint(
+                plant,
+                instance,
+                robot_config,
+                setting=f"robots[{scenario.robots.index(robot_config)}]",
+                force_control=f"servo.tasks[{k if len(scenario.servo.tasks) > 1 else 0}].force_directions="
+                f"{force_directions}",
+            )
             frame = resolve_frame(plant, frame_config.frame, plant.GetModelInstanceName(instance))
             sensor = WristForceSensor.AddToBuilder(
                 builder=builder, plant=plant, sensor_joint=joint, frame=frame, offset=frame_config.offset
@@ -381,13 +386,13 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         sensed = []
         for k, frame_config in enumerate(frames):
             robot_config, instance = _robot_of_frame(plant, robots, scenario, frame_config)
-            if not robot_config.sensor_joint:
+            if not robot_config.wrist_sensor_joint:
                 sensed = []
                 break
             sensor = WristForceSensor.AddToBuilder(
                 builder=builder,
                 plant=plant,
-                sensor_joint=plant.GetJointByName(robot_config.sensor_joint, instance),
+                sensor_joint=plant.GetJointByName(robot_config.wrist_sensor_joint, instance),
                 frame=resolve_frame(plant, frame_config.frame, plant.GetModelInstanceName(instance)),
                 offset=frame_config.offset,
             )
@@ -429,7 +434,7 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         applied = limits.get_output_port()
     _connect_actuation(builder, plant, robots, controller_plant, scenario, applied)
 
-    period = scenario.logging.period
+    period = scenario.logging.period or scenario.plant.time_step
     ports = {
         "state": true_state,
         "generalized_force": applied,
@@ -470,6 +475,11 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         logger = LogVectorOutput(port, builder, period)
         logger.set_name(f"log_{name}")
         loggers[name] = logger
+    if not np.isclose(period, 1.0 / scenario.servo.rate, rtol=1e-9, atol=0.0):
+        # The command at every servo tick, whatever the logging period: the chatter metric needs each.
+        logger = LogVectorOutput(applied, builder, 1.0 / scenario.servo.rate)
+        logger.set_name("log_servo_ticks")
+        loggers["servo_ticks"] = logger
     diagram = builder.Build()
     diagram.set_name(scenario.name or "opspace")
     return BuiltDiagram(
@@ -488,6 +498,54 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         end_time=end_time,
         visualizer=visualizer,
     )
+
+
+def wrist_sensor_joint(plant, instance, config: RobotConfig, *, setting: str, force_control: str = ""):
+    """The robot's wrist sensor weld in the finalized simulated `plant`, checked; None without one.
+
+    `robots[k].sensor_joint` (or the tool's sensor weld) must be a joint of the robot. When
+    `force_control` names the force-controlled task that reads it, the sensor must also exist,
+    be a weld (a moving joint's reaction is not the wrench the tool exerts) and carry contact
+    geometry on the bodies beyond it (else contact bypasses it and it reads 0); each refusal is
+    one line naming the setting.
+    """
+    name = config.wrist_sensor_joint
+    written = f"{setting}.sensor_joint={config.sensor_joint!r}" if config.sensor_joint else f"{setting}.tool"
+    if not name:
+        if force_control:
+            raise ValueError(
+                f"{setting}.sensor_joint='' and no {setting}.tool: {force_control} needs a wrist force/torque "
+                f"sensor (set {setting}.tool, or {setting}.sensor_joint to a weld between flange and tool)"
+            )
+        return None
+    if not plant.HasJointNamed(name, instance):
+        joints = sorted(plant.get_joint(j).name() for j in plant.GetJointIndices(instance))
+        raise ValueError(f"{written} is not a joint of the robot (joints: {', '.join(joints)})")
+    joint = plant.GetJointByName(name, instance)
+    if not force_control:
+        return joint
+    if joint.type_name() != "weld":
+        raise ValueError(
+            f"{written} is a {joint.type_name()} joint: {force_control} needs a weld (fixed) joint between "
+            "flange and tool as the wrist sensor"
+        )
+    outboard = {joint.child_body().index()}
+    grew = True
+    while grew:
+        grew = False
+        for index in plant.GetJointIndices():
+            other = plant.get_joint(index)
+            if other.parent_body().index() in outboard and other.child_body().index() not in outboard:
+                outboard.add(other.child_body().index())
+                grew = True
+    if not any(plant.GetCollisionGeometriesForBody(plant.get_body(b)) for b in outboard):
+        bodies = ", ".join(sorted(plant.get_body(b).name() for b in outboard))
+        raise ValueError(
+            f"{written if config.sensor_joint else setting + '.tool.geometries'}: no contact geometry beyond the "
+            f"sensor (bodies {bodies}): contact would bypass it and "
+            f"it would read 0; {force_control} needs the tool's collision geometry outboard of the sensor"
+        )
+    return joint
 
 
 def _robot_of_frame(plant, robots, scenario: Scenario, frame_config: OperationalFrameConfig):

@@ -14,6 +14,8 @@ What it does to make an unedited description usable, each step logged:
   base_frame would have to move it;
 - an SDFormat file that includes a URDF with a `world` link is refused with one line (Drake's
   SDFormat parser stops the process on an internal check for it);
+- a scenario's `tool:` (a body, its inertia, geometry and operational frame) is welded to a frame
+  of the robot through a force/torque sensor weld, in both plants (`add_tool`);
 - where SceneGraph cannot use a mesh (the simulated plant registers geometry; the controller
   model does not), the simulated plant loads a rewritten copy, see `diagrams/meshes.py`.
 """
@@ -33,7 +35,7 @@ from pydrake.multibody.tree import ModelInstanceIndex
 
 import models
 from diagrams import meshes, model_xml
-from diagrams.scenario import ControllerModelConfig, GraspConfig, ObjectConfig, PayloadConfig, RobotConfig
+from diagrams.scenario import ControllerModelConfig, GraspConfig, ObjectConfig, PayloadConfig, RobotConfig, ToolConfig
 
 log = logging.getLogger("opspace")
 
@@ -146,6 +148,8 @@ def add_robot(
     instance = instances[0]
     _add_missing_actuators(plant, instance, config, path, setting)
     _place(plant, instance, config, setting, placement)
+    if config.tool is not None:
+        add_tool(plant, instance, config.tool, with_geometry=with_geometry, setting=f"{setting}.tool")
     return instance
 
 
@@ -535,3 +539,88 @@ def add_payload(plant, robots: list[RobotConfig], payload: PayloadConfig, *, nam
     if with_geometry:
         plant.RegisterVisualGeometry(body, RigidTransform(), Sphere(payload.radius), name, [0.8, 0.6, 0.1, 1.0])
     return body
+
+
+def add_tool(plant, instance, tool: ToolConfig, *, with_geometry: bool, setting: str = "robot.tool"):
+    """Mounts `tool` on the robot `instance` of the unfinalized `plant`; returns its sensor weld.
+
+    The tool body T (named `tool.name`, in the robot's model instance) is welded to the robot's
+    `tool.parent_frame` P at X_PT by the WeldJoint `<name>_sensor`, whose reaction wrench is the
+    wrist force/torque measurement; its operational frame `tool.frame_name` sits at X_TO in T.
+    With `with_geometry` (the simulated plant), its shapes are registered as collision and visual
+    geometry with the contact properties the config gives. The controller model gets the same
+    body, inertia, weld and frame, without geometry.
+    """
+    from pydrake.geometry import (
+        AddCompliantHydroelasticProperties,
+        AddContactMaterial,
+        Box,
+        Cylinder,
+        ProximityProperties,
+        Sphere,
+    )
+    from pydrake.multibody.plant import CoulombFriction
+    from pydrake.multibody.tree import FixedOffsetFrame, RotationalInertia, SpatialInertia, WeldJoint
+
+    if not tool.parent_frame:
+        raise ValueError(f"{setting}.parent_frame is empty: name the robot's frame the tool is mounted on")
+    if not plant.HasFrameNamed(tool.parent_frame, instance):
+        names = sorted(plant.get_frame(f).name() for f in plant.GetFrameIndices(instance))
+        names = [name for name in names if name and not name.startswith("_")]
+        hint = ", ".join(names[:12]) + (", ..." if len(names) > 12 else "")
+        raise ValueError(f"{setting}.parent_frame={tool.parent_frame!r} is not a frame of the robot (frames: {hint})")
+    for name, what in ((tool.name, "name"), (tool.frame_name, "frame")):
+        if not name or plant.HasFrameNamed(name, instance):
+            raise ValueError(f"{setting}.{what}={name!r} is empty or already a frame of the robot")
+    if tool.frame_name == tool.name:
+        raise ValueError(f"{setting}.frame={tool.frame!r} must differ from {setting}.name")
+    try:
+        M_TTo_T = SpatialInertia.MakeFromCentralInertia(
+            tool.mass, np.asarray(tool.center_of_mass, dtype=float), RotationalInertia(*tool.inertia)
+        )
+    except (RuntimeError, TypeError) as error:
+        raise ValueError(f"{setting}.inertia={tool.inertia!r} with mass={tool.mass!r}: {_first_line(error)}") from None
+    body = plant.AddRigidBody(tool.name, instance, M_TTo_T)
+    parent = plant.GetFrameByName(tool.parent_frame, instance)
+    sensor = plant.AddJoint(WeldJoint(tool.sensor_joint, parent, body.body_frame(), tool.X_PT.GetDeterministicValue()))
+    plant.AddFrame(FixedOffsetFrame(tool.frame_name, body.body_frame(), tool.X_TO.GetDeterministicValue()))
+    if not with_geometry:
+        return sensor
+    shapes = {"sphere": (Sphere, 1), "box": (Box, 3), "cylinder": (Cylinder, 2)}
+    for i, geometry in enumerate(tool.geometries):
+        where = f"{setting}.geometries[{i}]"
+        if geometry.shape not in shapes:
+            raise ValueError(f"{where}.shape={geometry.shape!r} is not one of {sorted(shapes)}")
+        make, count = shapes[geometry.shape]
+        size = [float(x) for x in geometry.size]
+        if len(size) != count or not all(math.isfinite(x) and x > 0 for x in size):
+            raise ValueError(f"{where}.size={geometry.size!r}: a {geometry.shape} takes {count} positive sizes")
+        shape = make(*size)
+        name = geometry.name or f"{tool.name}_{i}"
+        X_TG = geometry.X_TG.GetDeterministicValue()
+        if geometry.collision:
+            properties = ProximityProperties()
+            friction = None
+            if geometry.mu_static is not None or geometry.mu_dynamic is not None:
+                mu_static = geometry.mu_static if geometry.mu_static is not None else geometry.mu_dynamic
+                mu_dynamic = geometry.mu_dynamic if geometry.mu_dynamic is not None else mu_static
+                friction = CoulombFriction(mu_static, mu_dynamic)
+            try:
+                AddContactMaterial(
+                    properties=properties,
+                    dissipation=geometry.hunt_crossley_dissipation,
+                    point_stiffness=geometry.point_contact_stiffness,
+                    friction=friction,
+                )
+                if geometry.relaxation_time is not None:
+                    properties.AddProperty("material", "relaxation_time", float(geometry.relaxation_time))
+                if geometry.hydroelastic_modulus is not None:
+                    AddCompliantHydroelasticProperties(
+                        geometry.resolution_hint, geometry.hydroelastic_modulus, properties
+                    )
+            except RuntimeError as error:
+                raise ValueError(f"{where}: {_first_line(error)}") from None
+            plant.RegisterCollisionGeometry(body, X_TG, shape, name, properties)
+        if geometry.visual:
+            plant.RegisterVisualGeometry(body, X_TG, shape, f"{name}_visual", np.asarray(geometry.color, dtype=float))
+    return sensor

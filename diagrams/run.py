@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import logging
 import os
 import pathlib
 import shutil
@@ -83,6 +84,8 @@ def collect_log(built: BuiltDiagram, scenario: Scenario) -> dict:
     for name in ("null_space_torque", "effector_wrenches", "internal_wrench", "grasp_wrenches", "effector_dynamics"):
         if name in data:
             extra[name] = data[name][1]
+    if "servo_ticks" in data:  # the command at every servo tick (logged apart when the log is coarser)
+        extra["time_servo_ticks"], extra["tau_servo_ticks"] = data["servo_ticks"]
     if "allocation_status" in data:
         extra["allocation_status"] = data["allocation_status"][1][:, 0].astype(int)
     log = extra | {
@@ -157,6 +160,25 @@ def rotation_errors(log: dict, servo) -> np.ndarray | None:
     return np.stack(columns, axis=1) if columns else None
 
 
+def torque_sign_flip_fraction(tau: np.ndarray, limit: np.ndarray, threshold: float) -> float:
+    """The fraction of servo ticks at which some joint's torque step reverses: Δτ_k Δτ_{k−1} < 0
+    with both |Δτ| above `threshold` × the joint's effort limit (× its largest |τ| where it has
+    none). A smooth command reverses its steps only at turning points (≈ 0); a loop alternating
+    every tick reverses at every one (→ 1).
+
+    Args:
+        tau: the command at consecutive servo ticks (ticks × joints).
+        limit: each joint's effort limit (inf where none).
+    """
+    if len(tau) < 3:
+        return 0.0
+    scale = np.where(np.isfinite(limit), limit, np.max(np.abs(tau), axis=0))
+    step = np.diff(tau, axis=0)
+    large = np.abs(step) > threshold * scale
+    reversed_step = (step[1:] * step[:-1] < 0) & large[1:] & large[:-1]
+    return float(np.mean(np.any(reversed_step, axis=1)))
+
+
 def compute_metrics(log: dict, built: BuiltDiagram, scenario: Scenario, wall_time: float) -> dict:
     """The scalar results of a run (SI units); see the README's table."""
     servo = built.servo
@@ -187,6 +209,10 @@ def compute_metrics(log: dict, built: BuiltDiagram, scenario: Scenario, wall_tim
         "real_time_factor": float(scenario.duration / wall_time) if wall_time > 0 else float("inf"),
         "duration": float(scenario.duration),
     }
+    ticks = log.get("tau_servo_ticks", log["tau"])
+    flips = torque_sign_flip_fraction(ticks, limit, scenario.metrics.chatter_threshold)
+    metrics["torque_sign_flip_fraction"] = flips
+    metrics["torque_chatter"] = bool(flips > scenario.metrics.chatter_warning)
     rotation = rotation_errors(log, servo)
     if rotation is not None:
         metrics["rotation_error_max"] = float(rotation.max())
@@ -244,6 +270,14 @@ def run_scenario(
     wall = simulate(built, scenario.duration, progress=reporter)
     log = collect_log(built, scenario)
     metrics = compute_metrics(log, built, scenario, wall)
+    if metrics["torque_chatter"]:
+        logging.getLogger("opspace").warning(
+            "%s: the command chatters: torque_sign_flip_fraction=%.3g of servo ticks reverse a joint's torque "
+            "step (above metrics.chatter_warning=%g); lower the force gain k_f (README: choosing k_f)",
+            scenario.name,
+            metrics["torque_sign_flip_fraction"],
+            scenario.metrics.chatter_warning,
+        )
     if out_dir is not None:
         files = {"replay.html": replay_html(meshcat)} if meshcat is not None else {}
         write_outputs(out_dir, scenario, log, metrics, files=files)

@@ -25,6 +25,84 @@ SCENARIO_DIR = pathlib.Path(__file__).resolve().parent / "scenarios"
 
 
 @dataclasses.dataclass
+class ToolGeometryConfig:
+    """One shape of a tool, registered as collision and visual geometry in the simulated plant.
+
+    Attributes:
+        name: geometry name (unique on the tool); empty: `<tool>_<index>`.
+        shape: "sphere" (size = [radius]), "box" (size = [x, y, z]) or "cylinder"
+            (size = [radius, length], along its z), m.
+        size: the shape's dimensions, m.
+        X_TG: pose of the shape in the tool frame T.
+        collision: register it as contact (proximity) geometry.
+        visual: register it as illustration geometry, in `color` (rgba).
+        mu_static, mu_dynamic: Coulomb friction; none: Drake's default (mu_dynamic defaults to
+            mu_static).
+        point_contact_stiffness: N/m; hunt_crossley_dissipation: s/m; relaxation_time: s (SAP);
+            none: Drake's defaults.
+        hydroelastic_modulus: Pa; set, the shape is compliant-hydroelastic (resolution_hint, m,
+            for its mesh); none: no hydroelastic role (point contact).
+    """
+
+    name: str = ""
+    shape: str = "sphere"
+    size: list[float] = dataclasses.field(default_factory=lambda: [0.01])
+    X_TG: Transform = dataclasses.field(default_factory=Transform)
+    collision: bool = True
+    visual: bool = True
+    color: list[float] = dataclasses.field(default_factory=lambda: [0.2, 0.2, 0.2, 1.0])
+    mu_static: typing.Optional[float] = None
+    mu_dynamic: typing.Optional[float] = None
+    point_contact_stiffness: typing.Optional[float] = None
+    hunt_crossley_dissipation: typing.Optional[float] = None
+    relaxation_time: typing.Optional[float] = None
+    hydroelastic_modulus: typing.Optional[float] = None
+    resolution_hint: float = 0.01
+
+
+@dataclasses.dataclass
+class ToolConfig:
+    """A tool mounted on a robot through a wrist force/torque sensor, without editing its file.
+
+    The tool is one rigid body T welded to the robot's `parent_frame` P by a weld joint
+    `<name>_sensor` (the sensor: its reaction wrench is the wrist measurement). It joins the
+    controller's model (its inertia, no geometry) and the simulated plant (with its geometry),
+    both built by `diagrams/robot.py: add_tool` from this config.
+
+    Attributes:
+        name: the tool body's name (and frame T), in the robot's model instance.
+        parent_frame: the robot's frame the sensor is mounted on (a flange, `tool0`, ...).
+        X_PT: pose of the tool frame T in P: where and how the sensor is mounted.
+        mass: kg.
+        center_of_mass: p_TTcm, m.
+        inertia: rotational inertia about the centre of mass, in T: [Ixx, Iyy, Izz, Ixy, Ixz, Iyz],
+            kg·m².
+        geometries: its shapes (contact and visual).
+        frame: name of the tool's operational frame (usable in `operational_frames`); empty:
+            `<name>_tip`.
+        X_TO: pose of that frame in T.
+    """
+
+    name: str = "tool"
+    parent_frame: str = ""
+    X_PT: Transform = dataclasses.field(default_factory=Transform)
+    mass: float = 0.0
+    center_of_mass: list[float] = dataclasses.field(default_factory=lambda: [0.0, 0.0, 0.0])
+    inertia: list[float] = dataclasses.field(default_factory=lambda: [0.0] * 6)
+    geometries: list[ToolGeometryConfig] = dataclasses.field(default_factory=list)
+    frame: str = ""
+    X_TO: Transform = dataclasses.field(default_factory=Transform)
+
+    @property
+    def sensor_joint(self) -> str:
+        return f"{self.name}_sensor"
+
+    @property
+    def frame_name(self) -> str:
+        return self.frame or f"{self.name}_tip"
+
+
+@dataclasses.dataclass
 class RobotConfig:
     """The robot: any URDF or SDFormat file, and how it stands in the world.
 
@@ -36,8 +114,10 @@ class RobotConfig:
             already welds itself to the world.
         X_WB: pose of base_frame in the world.
         initial_positions: q at t = 0 (all joints); empty: the model's defaults.
-        sensor_joint: name of the fixed joint between flange and tool whose reaction wrench is the
-            wrist force/torque measurement; empty when the robot has no wrist sensor.
+        sensor_joint: name of the weld joint between flange and tool whose reaction wrench is the
+            wrist force/torque measurement (contact geometry must lie beyond it); empty: the
+            `tool`'s sensor weld when there is a tool, else no wrist sensor.
+        tool: a tool mounted through a wrist force/torque sensor weld, or none.
         add_missing_actuators: give every non-fixed joint without an actuator one (logged), with
             the model file's effort limit where it states one.
         default_effort_limit: effort limit (N·m or N) of an added actuator whose joint states none.
@@ -50,8 +130,16 @@ class RobotConfig:
     X_WB: Transform = dataclasses.field(default_factory=Transform)
     initial_positions: list[float] = dataclasses.field(default_factory=list)
     sensor_joint: str = ""
+    tool: typing.Optional[ToolConfig] = None
     add_missing_actuators: bool = True
     default_effort_limit: float = math.inf
+
+    @property
+    def wrist_sensor_joint(self) -> str:
+        """The sensor weld's name: `sensor_joint`, else the tool's, else empty (no sensor)."""
+        if self.sensor_joint:
+            return self.sensor_joint
+        return self.tool.sensor_joint if self.tool is not None else ""
 
 
 @dataclasses.dataclass
@@ -209,9 +297,15 @@ class ForceConfig:
 
 @dataclasses.dataclass
 class LoggingConfig:
-    """Attributes: period: sampling period of every logged signal, s."""
+    """What a run records.
 
-    period: float = 0.002
+    Attributes:
+        period: sampling period of every logged signal, s; none (the default): the plant's time
+            step, so that the log and every metric see each step (a coarser period can alias a
+            loop that alternates every step into a steady, wrong value).
+    """
+
+    period: typing.Optional[float] = None
 
 
 @dataclasses.dataclass
@@ -221,9 +315,16 @@ class MetricsConfig:
     Attributes:
         force_settle_time: the force error is measured from this long after the last wrench
             set-point on (the holding phase), s.
+        chatter_threshold: a servo tick counts towards `torque_sign_flip_fraction` when a joint's
+            torque step Δτ reverses sign and both steps exceed this fraction of the joint's effort
+            limit (of its largest |τ| where it has none).
+        chatter_warning: `torque_sign_flip_fraction` above which the run warns of chatter and
+            the report flags it.
     """
 
     force_settle_time: float = 0.5
+    chatter_threshold: float = 0.01
+    chatter_warning: float = 0.05
 
 
 @dataclasses.dataclass
@@ -341,6 +442,8 @@ def load_scenario(name_or_file: str, overrides: typing.Sequence[str] = ()) -> Sc
         scenario.name = path.stem
     _resolve_relative_paths(scenario, path.parent)
     validate_scenario(scenario)
+    if scenario.logging.period is None:  # resolved, so that scenario.yaml states it
+        scenario.logging.period = scenario.plant.time_step
     return scenario
 
 
@@ -504,6 +607,8 @@ def validate_scenario(scenario: Scenario) -> None:
             raise ValueError(f"robots[{k}].file is empty: name a URDF or SDFormat file")
         _check_finite(f"robots[{k}].initial_positions", robot.initial_positions)
         _check_finite(f"robots[{k}].X_WB.translation", list(robot.X_WB.translation))
+        if robot.tool is not None:
+            _validate_tool(robot.tool, f"robots[{k}].tool")
     _validate_robustness(scenario, names)
     if scenario.object is not None:
         if not scenario.object.file:
@@ -563,6 +668,34 @@ def _validate_robustness(scenario: Scenario, names: list[str]) -> None:
         raise ValueError(f"sensors.wrench_noise={sensors.wrench_noise!r} must be two values >= 0 [torque, force]")
 
 
+def _validate_tool(tool: ToolConfig, where: str) -> None:
+    _check_finite(f"{where}.mass", tool.mass)
+    if tool.mass < 0:
+        raise ValueError(f"{where}.mass={tool.mass!r} must be >= 0")
+    for name, values, count in (("center_of_mass", tool.center_of_mass, 3), ("inertia", tool.inertia, 6)):
+        _check_finite(f"{where}.{name}", values)
+        if len(values) != count:
+            raise ValueError(f"{where}.{name}={values!r} must have {count} values")
+    for name, transform in (("X_PT", tool.X_PT), ("X_TO", tool.X_TO)):
+        _check_finite(f"{where}.{name}.translation", list(transform.translation))
+    for i, geometry in enumerate(tool.geometries):
+        _check_finite(f"{where}.geometries[{i}].size", geometry.size)
+        _check_finite(f"{where}.geometries[{i}].X_TG.translation", list(geometry.X_TG.translation))
+        for name in (
+            "mu_static",
+            "mu_dynamic",
+            "point_contact_stiffness",
+            "hunt_crossley_dissipation",
+            "relaxation_time",
+            "hydroelastic_modulus",
+        ):
+            value = getattr(geometry, name)
+            if value is not None:
+                _check_finite(f"{where}.geometries[{i}].{name}", value)
+                if value < 0:
+                    raise ValueError(f"{where}.geometries[{i}].{name}={value!r} must be >= 0")
+
+
 def _validate_task(scenario: Scenario, *, num_frames: int) -> None:
     scenario.estimator.validate()
     _check_finite("servo.rate", scenario.servo.rate)
@@ -596,6 +729,12 @@ def _validate_task(scenario: Scenario, *, num_frames: int) -> None:
             _check_finite(f"forces[{k}].setpoints[{j}].wrench", setpoint.wrench)
             if len(setpoint.wrench) != 6:
                 raise ValueError(f"forces[{k}].setpoints[{j}].wrench={setpoint.wrench!r} must have 6 values")
-    _check_finite("logging.period", scenario.logging.period)
-    if scenario.logging.period <= 0:
-        raise ValueError(f"logging.period={scenario.logging.period!r} must be positive")
+    if scenario.logging.period is not None:
+        _check_finite("logging.period", scenario.logging.period)
+        if scenario.logging.period <= 0:
+            raise ValueError(f"logging.period={scenario.logging.period!r} must be positive (or null: the plant step)")
+    for name in ("chatter_threshold", "chatter_warning"):
+        value = getattr(scenario.metrics, name)
+        _check_finite(f"metrics.{name}", value)
+        if value < 0:
+            raise ValueError(f"metrics.{name}={value!r} must be >= 0")

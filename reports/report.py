@@ -127,6 +127,8 @@ METRIC_UNITS = {
     "torque_saturated_fraction": ("1", 100.0, "%", "fraction of samples with the servo command clamped"),
     "effort_limited_fraction": ("1", 100.0, "%", "fraction of samples with an applied torque at its effort limit"),
     "non_finite_held_samples": ("samples", 1.0, "samples", "samples where a non-finite input held the command"),
+    "torque_sign_flip_fraction": ("1", 100.0, "%", "servo ticks where a joint's torque step reverses (chatter)"),
+    "torque_chatter": ("", 1.0, "", "CHATTER: flips above metrics.chatter_warning; lower k_f (README)"),
     "wall_time": ("s", 1.0, "s", "wall-clock time of the simulation"),
     "real_time_factor": ("1", 1.0, "x", "simulated time / wall time"),
     "duration": ("s", 1.0, "s", "simulated time"),
@@ -513,6 +515,12 @@ def torque_page(run: ScenarioRun, number: int) -> Figure:
         subtitle=(
             "commanded generalized force; dashed: the controller model's effort limits; "
             f"samples with a clamped command: {100 * saturated:.3g} %"
+            + (
+                f"; CHATTER: {100 * run.metrics['torque_sign_flip_fraction']:.3g} % of the servo ticks reverse a "
+                "torque step"
+                if run.metrics.get("torque_chatter")
+                else ""
+            )
         ),
     )
     for i, ax in enumerate(axes.flat):

@@ -418,3 +418,43 @@ def load_wrench(
     F[:3] += cross3(omega, I_O @ omega) - cross3(c, m * gravity)  # μ_L, p_L
     F[3:] += m * cross3(omega, cross3(omega, c)) - m * gravity
     return F
+
+
+def force_gain_limit(
+    *,
+    effective_mass: float,
+    contact_stiffness: float,
+    time_step: float,
+    contact_damping: float = 0.0,
+    sensor_mass: float = 0.0,
+    kvf: float = 0.0,
+) -> float:
+    """The largest stable force gain k_f of the sampled force loop against a stiff contact.
+
+    The loop along one force-controlled direction: the effective mass m = 1/(J A⁻¹ Jᵀ) of that
+    direction, a contact of stiffness k_c and damping c (implicit in the plant's step h), and a
+    command computed from the wrist sensor's reading of the step before, which includes the
+    sensed mass m_s's inertial force (the sensor is tared for weight, not inertia):
+
+        m (v_{k+1} − v_k)/h = −k_f F_s,k − m k_vf v_k − k_c x_{k+1} − c v_{k+1}
+        F_s,k = k_c x_k + c v_k + m_s (v_k − v_{k−1})/h,      x_{k+1} = x_k + h v_{k+1}
+
+    Its characteristic polynomial (1 + a + e) z³ + (k_f (a + e + μ) + b − e − 2) z²
+    + (1 − b − k_f (e + 2μ)) z + k_f μ, with a = k_c h²/m, e = c h/m, μ = m_s/m, b = k_vf h, first
+    leaves the unit circle at z = −1 (a command alternating every step) when
+
+        k_f = (4 + a + 2e − 2b) / (a + 2e + 4μ)  ≈  (4 − 2 k_vf h) m / (k_c h² + 2 c h + 4 m_s).
+
+    Args:
+        effective_mass: m, kg.
+        contact_stiffness: k_c, N/m.
+        time_step: h, the plant step and servo period, s.
+        contact_damping: c, N·s/m (Hunt–Crossley: dissipation × normal force).
+        sensor_mass: m_s, the mass outboard of the sensor, kg.
+        kvf: the force directions' velocity gain, 1/s.
+    """
+    a = contact_stiffness * time_step**2 / effective_mass
+    e = contact_damping * time_step / effective_mass
+    mu = sensor_mass / effective_mass
+    b = kvf * time_step
+    return (4.0 + a + 2.0 * e - 2.0 * b) / (a + 2.0 * e + 4.0 * mu)

@@ -47,7 +47,7 @@ def test_run_writes_scenario_log_and_metrics(tmp_path, capsys):
         assert np.isfinite(metrics[key]), key
     log = np.load(out / "log.npz")
     n = len(log["time"])
-    assert n == pytest.approx(0.3 / 0.002 + 1, abs=1)
+    assert n == pytest.approx(0.3 / 0.001 + 1, abs=1)  # by default every plant step (1 ms) is logged
     for key, width in (("q", 6), ("v", 6), ("tau", 6), ("p_desired", 3), ("p_measured", 3)):
         assert log[key].shape == (n, width), key
     assert log["rotation_error"].shape[0] == n
