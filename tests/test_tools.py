@@ -13,7 +13,7 @@ import pathlib
 
 import numpy as np
 import pytest
-from pydrake.geometry import Role
+from pydrake.geometry import AddCompliantHydroelasticProperties, ProximityProperties, Role
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.analysis import Simulator
 
@@ -221,6 +221,28 @@ def test_tool_frames_and_geometry(ur5, tmp_path):
     assert joint.type_name() == "weld" and joint.parent_body().name() == "ee_link"
 
 
+def test_a_tool_shape_can_be_compliant_hydroelastic(ur5, tmp_path):
+    """`hydroelastic_modulus` makes the shape compliant-hydroelastic with that modulus and its
+    resolution hint, as Drake's AddCompliantHydroelasticProperties writes them (compared with that
+    function's own output on an empty property set)."""
+    tip = "robots[0].tool.geometries[1]"
+    overrides = [f"{tip}.hydroelastic_modulus=5.0e6", f"{tip}.resolution_hint=0.005"]
+    built = build_diagram(scenario=ur5_scenario(ur5, tmp_path, overrides=overrides))
+    inspector = _inspector(built)
+    (tip,) = [
+        g
+        for g in built.plant.GetCollisionGeometriesForBody(built.plant.GetBodyByName("probe"))
+        if inspector.GetName(g).endswith("probe_tip_sphere")
+    ]
+    properties = inspector.GetProximityProperties(tip)
+    reference = ProximityProperties()
+    AddCompliantHydroelasticProperties(0.005, 5.0e6, reference)
+    for name in reference.GetPropertiesInGroup("hydroelastic"):
+        assert properties.HasProperty("hydroelastic", name)
+    assert properties.GetProperty("hydroelastic", "hydroelastic_modulus") == 5.0e6
+    assert properties.GetProperty("hydroelastic", "resolution_hint") == 0.005
+
+
 @pytest.mark.parametrize(
     "override, named",
     [
@@ -374,6 +396,9 @@ def test_user_arm_holds_the_normal_force_within_5_percent_against_contact_result
         assert mask.sum() > 300
         np.testing.assert_allclose(truth[mask], setpoint, rtol=FORCE_TOLERANCE, err_msg=f"phase {start}-{end}")
         np.testing.assert_allclose(sensed[mask], setpoint, rtol=FORCE_TOLERANCE, err_msg=f"phase {start}-{end}")
+        # The sensor (the probe's weld, tared for its weight) reads what the table feels: it neglects
+        # only the probe's inertial force, 0.2 kg × the normal acceleration (0.05 N takes 0.25 m/s²).
+        np.testing.assert_allclose(sensed[mask], truth[mask], atol=0.05, err_msg=f"phase {start}-{end}")
     assert metrics["force_error_max_after_settling"] < FORCE_TOLERANCE * 10.0
 
 
@@ -459,7 +484,7 @@ def _loop_parameters(scenario, built):
 
 
 @pytest.mark.slow
-def test_force_gain_bound_separates_a_quiet_loop_from_chatter(ur5, tmp_path):
+def test_force_gain_bound_separates_a_quiet_loop_from_chatter(ur5, tmp_path, caplog):
     """The UR5 pressing at 10 N (no slide), at k_f 15 % under and 20 % over `force_gain_limit` of
     its loop (m = 1/(J A⁻¹ Jᵀ)_zz of the controller model, k_c and c from the geometries' contact
     properties, m_s the probe, k_vf, h; limit ≈ 19.5). Under it: the command reverses on < 5 % of
@@ -501,6 +526,8 @@ def test_force_gain_bound_separates_a_quiet_loop_from_chatter(ur5, tmp_path):
     assert under["torque_sign_flip_fraction"] < 0.05 and not under["torque_chatter"]
     assert under["force_error_max_after_settling"] < FORCE_TOLERANCE * 10.0
     assert over["torque_sign_flip_fraction"] > 0.5 and over["torque_chatter"]
+    warnings = [r.getMessage() for r in caplog.records if r.levelname == "WARNING" and "chatters" in r.getMessage()]
+    assert len(warnings) == 2 and "torque_sign_flip_fraction=" in warnings[0]  # the two runs over the bound
     assert results["over_2ms"].metrics["torque_sign_flip_fraction"] == over["torque_sign_flip_fraction"]
 
 
@@ -509,3 +536,39 @@ def test_default_log_period_is_the_plant_step():
     scenario = load_scenario("puma_free_motion", ["plant.time_step=0.0005"])
     assert scenario.logging.period == 0.0005
     assert load_scenario("puma_free_motion", ["logging.period=0.004"]).logging.period == 0.004
+
+
+@pytest.mark.slow
+def test_puma_chatters_where_its_effective_mass_takes_the_bound_under_its_gain():
+    """`puma_surface_force` at k_f = 30 (its own 14 is half the bound): along the +x slide the
+    tip's effective mass m = 1/(J A⁻¹ Jᵀ)_zz falls from 10.6 to 8.0 kg, and `force_gain_limit` of
+    the loop (tip sphere on the table, k_c = 10⁵ N/m, c = 10 s/m × 10 N, m_s = 0.2 kg, k_vf = 80/s)
+    with it, through 30 at m ≈ 8.5 kg (t = 4.48 s). The command starts to flip at (nearly) every
+    tick after that instant, within 0.1 s (measured 76 ms: just past the bound the alternating
+    mode grows at a rate that starts from zero), and not before it: no 50 ms window before then
+    flips on 90 % of its ticks (the 15 -> 10 N step at 4.2 s, at m = 9.5 kg and a bound of 33,
+    rings with that lightly damped alternation, which decays)."""
+    k_f = 30.0
+    result = run_scenario(load_scenario("puma_surface_force", [f"servo.tasks[0].kf=[{k_f}]"]))
+    log, built = result.log, result.built
+    plant, frames = built.controller_plant, built.servo.operational_frames
+    context = plant.CreateDefaultContext()
+    time = log["time"]
+    limit = np.zeros(len(time))
+    for i, q in enumerate(log["q"]):
+        plant.SetPositions(context, q)
+        J = frames.jacobian(context)
+        m = 1.0 / (J @ np.linalg.solve(plant.CalcMassMatrix(context), J.T))[NORMAL, NORMAL]
+        limit[i] = force_gain_limit(
+            effective_mass=m, contact_stiffness=1e5, time_step=1e-3, contact_damping=100.0, sensor_mass=0.2, kvf=80.0
+        )
+    crossing = time[np.flatnonzero(limit < k_f)[0]]
+    assert 4.0 < crossing < 5.0  # on the +x slide
+    lower, upper = built.servo.torque_limits
+    step = np.diff(log["tau"], axis=0)
+    large = np.abs(step) > 0.01 * upper
+    flips = np.any((step[1:] * step[:-1] < 0) & large[1:] & large[:-1], axis=1)  # at time[1:-1]
+    window = 50  # ticks: 50 ms
+    share = np.convolve(flips, np.ones(window) / window, mode="valid")  # share[i]: ticks i+1 .. i+window
+    onset = time[1 + np.flatnonzero(share > 0.9)[0]]
+    assert 0.0 < onset - crossing < 0.1
