@@ -34,13 +34,14 @@ from diagrams.robot import (
 from diagrams.scenario import RobotConfig, Scenario, TrajectoryConfig
 from diagrams.visualization import AddVisualizer, force_drawing_scale
 from systems.allocator import AugmentedObjectAllocator
+from systems.bypassed_contact import BypassedContactForce
 from systems.dextrous_null_space import DextrousNullSpace
 from systems.estimator import DynamicParameterEstimator
 from systems.measurement_noise import MeasurementNoise
 from systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
 from systems.pose_trajectory_source import MakeSampledPoseTrajectorySource, PoseTrajectory
 from systems.servo import OperationalSpaceServo
-from systems.wrist_force_sensor import WristForceSensor
+from systems.wrist_force_sensor import WristForceSensor, bodies_beyond
 
 
 @dataclasses.dataclass
@@ -353,7 +354,7 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
 
     for k, (instance, robot_config) in enumerate(zip(robots, scenario.robots)):
         wrist_sensor_joint(plant, instance, robot_config, setting=f"robots[{k}]")  # names a bad sensor_joint
-    measured_ports = []
+    measured_ports, force_sensors = [], []
     for k, frame_config in enumerate(task_frames):
         force_directions = [d for task in _tasks_of_frame(scenario, k) for d in task.force_directions]
         robot_config, instance = _robot_of_frame(plant, robots, scenario, frame_config)
@@ -372,11 +373,16 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
                 builder=builder, plant=plant, sensor_joint=joint, frame=frame, offset=frame_config.offset
             )
             measured_ports.append(sensor.get_output_port())
+            force_sensors.append((instance, joint))
         else:
             zero = builder.AddSystem(ConstantVectorSource(np.zeros(6)))
             zero.set_name(f"no_wrist_sensor_{k}")
             measured_ports.append(zero.get_output_port())
     measured_wrench = _stack(builder, measured_ports, "measured_wrench")
+    # Contact that lands on a force-controlled robot before its sensor: unseen, hence unregulated.
+    bypassed = None
+    if force_sensors:
+        bypassed = BypassedContactForce.AddToBuilder(builder=builder, plant=plant, sensors=force_sensors)
     builder.Connect(_measured_wrench(builder, scenario, measured_wrench), servo.get_measured_wrench_input_port())
 
     # Each grasp's wrist sensor (where its robot has one) measures the wrench its tool applies to
@@ -442,6 +448,8 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         "status": servo.get_status_output_port(),
         "measured_wrench": measured_wrench,
     }
+    if bypassed is not None:
+        ports["bypassed_contact_force"] = bypassed.get_output_port()
     if dextrous is not None:
         ports["null_space_torque"] = dextrous.get_generalized_force_output_port()
     if grasp_wrenches is not None:
@@ -529,21 +537,13 @@ def wrist_sensor_joint(plant, instance, config: RobotConfig, *, setting: str, fo
             f"{written} is a {joint.type_name()} joint: {force_control} needs a weld (fixed) joint between "
             "flange and tool as the wrist sensor"
         )
-    outboard = {joint.child_body().index()}
-    grew = True
-    while grew:
-        grew = False
-        for index in plant.GetJointIndices():
-            other = plant.get_joint(index)
-            if other.parent_body().index() in outboard and other.child_body().index() not in outboard:
-                outboard.add(other.child_body().index())
-                grew = True
+    outboard = bodies_beyond(plant, joint)
     if not any(plant.GetCollisionGeometriesForBody(plant.get_body(b)) for b in outboard):
         bodies = ", ".join(sorted(plant.get_body(b).name() for b in outboard))
         raise ValueError(
             f"{written if config.sensor_joint else setting + '.tool.geometries'}: no contact geometry beyond the "
-            f"sensor (bodies {bodies}): contact would bypass it and "
-            f"it would read 0; {force_control} needs the tool's collision geometry outboard of the sensor"
+            f"sensor (bodies {bodies}): contact would bypass it and it would read 0; {force_control} needs the "
+            "tool's collision geometry outboard of the sensor"
         )
     return joint
 

@@ -81,7 +81,14 @@ def collect_log(built: BuiltDiagram, scenario: Scenario) -> dict:
                 motion[i, base : base + 9].reshape(3, 3), R_measured[i, 9 * k : 9 * k + 9].reshape(3, 3)
             )
     extra = {}
-    for name in ("null_space_torque", "effector_wrenches", "internal_wrench", "grasp_wrenches", "effector_dynamics"):
+    for name in (
+        "null_space_torque",
+        "effector_wrenches",
+        "internal_wrench",
+        "grasp_wrenches",
+        "effector_dynamics",
+        "bypassed_contact_force",
+    ):
         if name in data:
             extra[name] = data[name][1]
     if "servo_ticks" in data:  # the command at every servo tick (logged apart when the log is coarser)
@@ -236,6 +243,8 @@ def compute_metrics(log: dict, built: BuiltDiagram, scenario: Scenario, wall_tim
         metrics["force_error_max_after_settling"] = float(norm[mask].max()) if mask.any() else float("nan")
         metrics["force_setpoint"] = float(setpoint.max()) if mask.any() else 0.0
         metrics["force_hold_start"] = float(hold)
+    if "bypassed_contact_force" in log:
+        metrics["bypassed_contact_force_max"] = float(log["bypassed_contact_force"].max())
     return metrics
 
 
@@ -277,6 +286,15 @@ def run_scenario(
             scenario.name,
             metrics["torque_sign_flip_fraction"],
             scenario.metrics.chatter_warning,
+        )
+    bypassed, largest = metrics.get("bypassed_contact_force_max", 0.0), np.abs(log["force_desired"]).max()
+    if bypassed > 0.05 * largest:
+        logging.getLogger("opspace").warning(
+            "%s: contact bypasses the wrist sensor: up to %.3g N on the robot's bodies before it (desired "
+            "force up to %.3g N), which the force loop does not see; extend the tool's contact geometry",
+            scenario.name,
+            bypassed,
+            largest,
         )
     if out_dir is not None:
         files = {"replay.html": replay_html(meshcat)} if meshcat is not None else {}

@@ -11,6 +11,23 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from systems.operational_space import cross3
 
 
+def bodies_beyond(plant, joint) -> set:
+    """The indices of the bodies `joint` carries: its child and every body outboard of it.
+
+    (GetBodiesKinematicallyAffectedBy is empty for a weld: it has no mobility.)
+    """
+    carried = {joint.child_body().index()}
+    grew = True
+    while grew:
+        grew = False
+        for index in plant.GetJointIndices():
+            other = plant.get_joint(index)
+            if other.parent_body().index() in carried and other.child_body().index() not in carried:
+                carried.add(other.child_body().index())
+                grew = True
+    return carried
+
+
 class WristForceSensor(LeafSystem):
     """The wrench a tool exerts on its environment, measured at the wrist of the simulated plant.
 
@@ -46,19 +63,9 @@ class WristForceSensor(LeafSystem):
         self._frame_body_index = frame.body().index()
         self._X_BF = frame.GetFixedPoseInBodyFrame()
         self._offset = np.asarray(offset, dtype=float)
-        # Mass and centre of mass of everything the sensor carries: the child body and every body
-        # outboard of it. (GetBodiesKinematicallyAffectedBy is empty for a weld: it has no
-        # mobility.)
+        # Mass and centre of mass of everything the sensor carries.
         context = plant.CreateDefaultContext()
-        carried = {sensor_joint.child_body().index()}
-        grew = True
-        while grew:
-            grew = False
-            for index in plant.GetJointIndices():
-                joint = plant.get_joint(index)
-                if joint.parent_body().index() in carried and joint.child_body().index() not in carried:
-                    carried.add(joint.child_body().index())
-                    grew = True
+        carried = bodies_beyond(plant, sensor_joint)
         self._tool_bodies = []
         mass = 0.0
         for index in sorted(carried):

@@ -130,10 +130,12 @@ def ur5(tmp_path_factory):
     return root, urdf
 
 
-def ur5_scenario(ur5, tmp_path, *, overrides=(), duration=4.3, tool=True, tip_collision=True):
+def ur5_scenario(ur5, tmp_path, *, overrides=(), duration=4.3, tool=True, tip_collision=True, extra_directives=""):
     root, urdf = ur5
     text = UR5_SCENARIO.replace("__URDF__", str(urdf)).replace("__ROOT__", str(root))
-    text = text.replace("__DURATION__", str(duration))
+    text = text.replace("__DURATION__", str(duration)).replace(
+        "operational_frames:", extra_directives + "operational_frames:"
+    )
     text = text.replace("__TOOL__", TOOL.replace("__TIP_COLLISION__", str(tip_collision).lower()) if tool else "")
     path = tmp_path / "ur5_probe.yaml"
     path.write_text(text)
@@ -331,32 +333,41 @@ def test_a_user_arm_needs_a_tool_with_contact_geometry(ur5, tmp_path):
 
 def simulate_reading_contact(scenario):
     """Runs `scenario` step by step, reading the plant's contact results: (log, metrics, contact)
-    with contact = time, the force the robot exerts on the table (world), the contact pairs met."""
+    with contact = time, the force the robot exerts on the table (world), the force the
+    environment applies to the arm's bodies other than the probe (world), the contact pairs met."""
     built = build_diagram(scenario=scenario)
     plant = built.plant
     simulator = Simulator(built.diagram)
     simulator.Initialize()
     root = simulator.get_mutable_context()
     plant_context = plant.GetMyContextFromRoot(root)
-    table = plant.GetBodyByName("table_top").index()
+    table = plant.GetBodyByName("table_top", plant.GetModelInstanceByName("table")).index()
     h = scenario.plant.time_step
-    time, force, pairs = [], [], set()
+    arm = set(plant.GetBodyIndices(built.robots[0])) - {plant.GetBodyByName("probe").index()}
+    robot = arm | {plant.GetBodyByName("probe").index()}
+    time, force, on_arm, pairs = [], [], [], set()
     for k in range(1, int(round(scenario.duration / h)) + 1):
         simulator.AdvanceTo(k * h)
         results = plant.get_contact_results_output_port().Eval(plant_context)
-        f = np.zeros(3)
+        f, f_arm = np.zeros(3), np.zeros(3)
         for i in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(i)
             a, b = info.bodyA_index(), info.bodyB_index()
             pairs.add(frozenset((plant.get_body(a).name(), plant.get_body(b).name())))
             # contact_force() acts on body B; the robot's force on the table is that on the table.
             f += info.contact_force() if b == table else -info.contact_force() if a == table else 0.0
+            if b in arm and a not in robot:
+                f_arm += info.contact_force()
+            elif a in arm and b not in robot:
+                f_arm -= info.contact_force()
         time.append(root.get_time())
         force.append(f)
+        on_arm.append(f_arm)
     built.simulator = simulator
     log = collect_log(built, scenario)
     metrics = compute_metrics(log, built, scenario, wall_time=1.0)
-    return log, metrics, {"time": np.array(time), "force_on_table": np.array(force), "pairs": pairs}
+    contact = {"time": np.array(time), "force_on_table": np.array(force), "force_on_arm": np.array(on_arm)}
+    return log, metrics, contact | {"pairs": pairs}
 
 
 def constant_force_phases(scenario):
@@ -385,6 +396,7 @@ def test_user_arm_holds_the_normal_force_within_5_percent_against_contact_result
     sensor sees all of it (measured: ≤ 1.4 % error)."""
     scenario, log, metrics, contact = ur5_pressing
     assert contact["pairs"] == {frozenset(("probe", "table_top"))}
+    assert metrics["bypassed_contact_force_max"] == 0.0
     time = contact["time"]
     np.testing.assert_allclose(log["time"][1:], time, atol=1e-9)  # the log sees every step
     truth = -contact["force_on_table"][:, 2]
@@ -414,6 +426,37 @@ def test_user_arm_tracks_the_path_in_the_plane_without_chatter(ur5_pressing):
     assert metrics["torque_saturated_fraction"] == 0.0
     assert metrics["torque_sign_flip_fraction"] < scenario.metrics.chatter_warning
     assert metrics["torque_chatter"] is False
+
+
+# A shelf (a second table) 2 mm under the UR5's wrist housings, not under the probe (x < 0.38 m).
+SHELF = """- add_model:
+    name: shelf
+    file: package://opspace_models/table/table.sdf
+- add_weld:
+    parent: world
+    child: shelf::top_surface
+    X_PC:
+      translation: [-0.02, -0.1, 0.178]
+"""
+
+
+@pytest.mark.slow
+def test_contact_that_bypasses_the_sensor_is_measured_and_warned(ur5, tmp_path, caplog):
+    """With the shelf, the wrists land on it before the probe tip (3 mm above the table) reaches the
+    table: the sensor sees only what reaches the probe, and the loop pushes on. The logged
+    `bypassed_contact_force` equals the force the plant's contact results give on the arm's bodies
+    other than the probe at every step (1e-9 N: the same contact forces, summed apart); once held it
+    exceeds the 10 N set-point while the sensor reads less than it, and `run` warns."""
+    scenario = ur5_scenario(ur5, tmp_path, duration=0.6, extra_directives=SHELF)
+    log, metrics, contact = simulate_reading_contact(scenario)
+    truth = np.linalg.norm(contact["force_on_arm"], axis=1)
+    np.testing.assert_allclose(log["bypassed_contact_force"][1:, 0], truth, atol=1e-9)
+    hold = contact["time"] > 0.5
+    assert truth[hold].min() > 10.0 and -log["force_measured"][1:, NORMAL][hold].max() < 10.0
+    assert metrics["bypassed_contact_force_max"] == truth.max()
+    with caplog.at_level("WARNING", logger="opspace"):
+        run_scenario(scenario)
+    assert any("contact bypasses the wrist sensor" in r.getMessage() for r in caplog.records)
 
 
 # ------------------------------------------------------------------------- chatter and the k_f bound
