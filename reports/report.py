@@ -128,7 +128,7 @@ METRIC_UNITS = {
     "effort_limited_fraction": ("1", 100.0, "%", "fraction of samples with an applied torque at its effort limit"),
     "non_finite_held_samples": ("samples", 1.0, "samples", "samples where a non-finite input held the command"),
     "torque_sign_flip_fraction": ("1", 100.0, "%", "servo ticks where a joint's torque step reverses (chatter)"),
-    "torque_chatter": ("", 1.0, "", "CHATTER: flips above metrics.chatter_warning; lower k_f (README)"),
+    "torque_chatter": ("", 1.0, "", "true: the flip fraction is above metrics.chatter_warning (lower k_f, README)"),
     "bypassed_contact_force_max": ("N", 1.0, "N", "largest contact force on a robot before its wrist sensor"),
     "wall_time": ("s", 1.0, "s", "wall-clock time of the simulation"),
     "real_time_factor": ("1", 1.0, "x", "simulated time / wall time"),
