@@ -128,7 +128,7 @@ class SavedRun:
 def _format(value) -> str:
     if value is None:
         return "null"
-    if isinstance(value, float):
+    if isinstance(value, (bool, float)):  # as metrics.json writes it (true/false, not True/False)
         return json.dumps(value)
     return str(value)
 
