@@ -91,8 +91,6 @@ def collect_log(built: BuiltDiagram, scenario: Scenario) -> dict:
     ):
         if name in data:
             extra[name] = data[name][1]
-    if "servo_ticks" in data:  # the command at every servo tick (logged apart when the log is coarser)
-        extra["time_servo_ticks"], extra["tau_servo_ticks"] = data["servo_ticks"]
     if "allocation_status" in data:
         extra["allocation_status"] = data["allocation_status"][1][:, 0].astype(int)
     log = extra | {
@@ -216,7 +214,9 @@ def compute_metrics(log: dict, built: BuiltDiagram, scenario: Scenario, wall_tim
         "real_time_factor": float(scenario.duration / wall_time) if wall_time > 0 else float("inf"),
         "duration": float(scenario.duration),
     }
-    ticks = log.get("tau_servo_ticks", log["tau"])
+    ticks = log["tau"]
+    if "servo_ticks" in built.loggers:  # the command at every servo tick, logged apart from a coarser log
+        ticks = built.loggers["servo_ticks"].FindLog(built.simulator.get_context()).data().T
     flips = torque_sign_flip_fraction(ticks, limit, scenario.metrics.chatter_threshold)
     metrics["torque_sign_flip_fraction"] = flips
     metrics["torque_chatter"] = bool(flips > scenario.metrics.chatter_warning)
