@@ -87,7 +87,6 @@ def collect_log(built: BuiltDiagram, scenario: Scenario) -> dict:
         "internal_wrench",
         "grasp_wrenches",
         "effector_dynamics",
-        "bypassed_contact_force",
     ):
         if name in data:
             extra[name] = data[name][1]
@@ -110,6 +109,8 @@ def collect_log(built: BuiltDiagram, scenario: Scenario) -> dict:
         ],
         "force_measured": data["measured_wrench"][1],
     }
+    if "bypassed_contact_force" in data:  # after the common arrays, so that their columns come first
+        log["bypassed_contact_force"] = data["bypassed_contact_force"][1]
     # The names and units of every column, beside the arrays.
     return log | log_columns.describe_log(
         log,
