@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import logging
 import pathlib
 import sys
 import time
@@ -79,7 +80,13 @@ def collect_log(built: BuiltDiagram, scenario: Scenario) -> dict:
                 motion[i, base : base + 9].reshape(3, 3), R_measured[i, 9 * k : 9 * k + 9].reshape(3, 3)
             )
     extra = {}
-    for name in ("null_space_torque", "effector_wrenches", "internal_wrench", "grasp_wrenches", "effector_dynamics"):
+    for name in (
+        "null_space_torque",
+        "effector_wrenches",
+        "internal_wrench",
+        "grasp_wrenches",
+        "effector_dynamics",
+    ):
         if name in data:
             extra[name] = data[name][1]
     if "allocation_status" in data:
@@ -101,6 +108,8 @@ def collect_log(built: BuiltDiagram, scenario: Scenario) -> dict:
         ],
         "force_measured": data["measured_wrench"][1],
     }
+    if "bypassed_contact_force" in data:  # after the common arrays, so that their columns come first
+        log["bypassed_contact_force"] = data["bypassed_contact_force"][1]
     # The names and units of every column, beside the arrays.
     return log | log_columns.describe_log(
         log,
@@ -182,6 +191,25 @@ def rotation_errors(log: dict, servo) -> np.ndarray | None:
     return np.stack(columns, axis=1) if columns else None
 
 
+def torque_sign_flip_fraction(tau: np.ndarray, limit: np.ndarray, threshold: float) -> float:
+    """The fraction of servo ticks at which some joint's torque step reverses: Δτ_k Δτ_{k−1} < 0
+    with both |Δτ| above `threshold` × the joint's effort limit (× its largest |τ| where it has
+    none). A smooth command reverses its steps only at turning points (≈ 0); a loop alternating
+    every tick reverses at every one (→ 1).
+
+    Args:
+        tau: the command at consecutive servo ticks (ticks × joints).
+        limit: each joint's effort limit (inf where none).
+    """
+    if len(tau) < 3:
+        return 0.0
+    scale = np.where(np.isfinite(limit), limit, np.max(np.abs(tau), axis=0))
+    step = np.diff(tau, axis=0)
+    large = np.abs(step) > threshold * scale
+    reversed_step = (step[1:] * step[:-1] < 0) & large[1:] & large[:-1]
+    return float(np.mean(np.any(reversed_step, axis=1)))
+
+
 def compute_metrics(log: dict, built: BuiltDiagram, scenario: Scenario, wall_time: float) -> dict:
     """The scalar results of a run (SI units); see the README's table."""
     servo = built.servo
@@ -212,6 +240,12 @@ def compute_metrics(log: dict, built: BuiltDiagram, scenario: Scenario, wall_tim
         "real_time_factor": float(scenario.duration / wall_time) if wall_time > 0 else float("inf"),
         "duration": float(scenario.duration),
     }
+    ticks = log["tau"]
+    if "servo_ticks" in built.loggers:  # the command at every servo tick, logged apart from a coarser log
+        ticks = built.loggers["servo_ticks"].FindLog(built.simulator.get_context()).data().T
+    flips = torque_sign_flip_fraction(ticks, limit, scenario.metrics.chatter_threshold)
+    metrics["torque_sign_flip_fraction"] = flips
+    metrics["torque_chatter"] = bool(flips > scenario.metrics.chatter_warning)
     rotation = rotation_errors(log, servo)
     if rotation is not None:
         metrics["rotation_error_max"] = float(rotation.max())
@@ -232,6 +266,8 @@ def compute_metrics(log: dict, built: BuiltDiagram, scenario: Scenario, wall_tim
         metrics["force_error_max_after_settling"] = float(norm[mask].max()) if mask.any() else float("nan")
         metrics["force_setpoint"] = float(setpoint.max()) if mask.any() else 0.0
         metrics["force_hold_start"] = float(hold)
+    if "bypassed_contact_force" in log:
+        metrics["bypassed_contact_force_max"] = float(log["bypassed_contact_force"].max())
     return metrics
 
 
@@ -279,6 +315,23 @@ def run_scenario(
     wall = simulate(built, scenario.duration, progress=reporter)
     log = collect_log(built, scenario)
     metrics = compute_metrics(log, built, scenario, wall)
+    if metrics["torque_chatter"]:
+        logging.getLogger("opspace").warning(
+            "%s: the command chatters: torque_sign_flip_fraction=%.3g of servo ticks reverse a joint's torque "
+            "step (above metrics.chatter_warning=%g); lower the force gain k_f (README: choosing k_f)",
+            scenario.name,
+            metrics["torque_sign_flip_fraction"],
+            scenario.metrics.chatter_warning,
+        )
+    bypassed, largest = metrics.get("bypassed_contact_force_max", 0.0), np.abs(log["force_desired"]).max()
+    if bypassed > 0.05 * largest:
+        logging.getLogger("opspace").warning(
+            "%s: contact bypasses the wrist sensor: up to %.3g N on the robot's bodies before it (desired "
+            "force up to %.3g N), which the force loop does not see; extend the tool's contact geometry",
+            scenario.name,
+            bypassed,
+            largest,
+        )
     if out_dir is not None:
         files = {"replay.html": replay_html(meshcat)} if meshcat is not None else {}
         write_outputs(out_dir, scenario, log, metrics, files=files)
