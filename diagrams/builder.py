@@ -8,14 +8,13 @@ import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.parsing import ModelDirectives, ProcessModelDirectives
 from pydrake.multibody.plant import AddMultibodyPlant
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import (
     Adder,
     ConstantVectorSource,
     LogVectorOutput,
     MatrixGain,
     Multiplexer,
-    Saturation,
     TrajectorySource,
 )
 from pydrake.trajectories import PiecewisePolynomial
@@ -39,7 +38,7 @@ from systems.estimator import DynamicParameterEstimator
 from systems.measurement_noise import MeasurementNoise
 from systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
 from systems.pose_trajectory_source import MakeSampledPoseTrajectorySource, PoseTrajectory
-from systems.servo import OperationalSpaceServo
+from systems.servo import STATUS_TORQUE_SATURATED, OperationalSpaceServo
 from systems.wrist_force_sensor import WristForceSensor
 
 
@@ -80,6 +79,46 @@ class BuiltDiagram:
     end_time: float
     simulator: object = None
     visualizer: object = None
+
+
+class _EffortLimits(LeafSystem):
+    """The last stage before the plant: Γ within the effort limits, and the status of that Γ.
+
+    .. pydrake_system::
+
+        name: _EffortLimits
+        input_ports:
+        - generalized_force
+        - controller_status
+        output_ports:
+        - generalized_force
+        - status
+
+    Whichever systems compose Γ (the servo alone, the servo plus the dextrous null-space torques,
+    or the allocator), the command is limited here, once, and `status` describes the torque the
+    plant receives: bit 0 when the command was beyond an effort limit on that sample (and was
+    clamped there, when `clamp`; the plant clamps it otherwise), the controller's other bits as
+    they are (bit 1: a non-finite input held). Stateless: both outputs follow their inputs.
+    """
+
+    def __init__(self, *, lower: np.ndarray, upper: np.ndarray, clamp: bool):
+        super().__init__()
+        n = len(lower)
+        self._lower, self._upper, self._clamp = np.asarray(lower, float), np.asarray(upper, float), bool(clamp)
+        self._force_port = self.DeclareVectorInputPort(name="generalized_force", size=n)
+        self._status_port = self.DeclareVectorInputPort(name="controller_status", size=1)
+        self.DeclareVectorOutputPort("generalized_force", BasicVector(n), self._calc_force)
+        self.DeclareVectorOutputPort("status", BasicVector(1), self._calc_status)
+
+    def _calc_force(self, context, output):
+        Gamma = self._force_port.Eval(context)
+        output.SetFromVector(np.clip(Gamma, self._lower, self._upper) if self._clamp else Gamma)
+
+    def _calc_status(self, context, output):
+        Gamma = self._force_port.Eval(context)
+        beyond = bool(np.any(Gamma > self._upper) or np.any(Gamma < self._lower))
+        status = int(self._status_port.Eval(context)[0]) & ~STATUS_TORQUE_SATURATED
+        output.SetAtIndex(0, float(status | (STATUS_TORQUE_SATURATED if beyond else 0)))
 
 
 def initial_frame_poses(controller_plant, frames: list[OperationalFrameConfig]) -> list[RigidTransform]:
@@ -304,11 +343,13 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         DynamicParameterEstimator(plant=controller_plant, frames=frames, config=scenario.estimator)
     )
     estimator.set_name("estimator")
+    # The effort limits apply once, to the Γ the plant receives (`_EffortLimits`), not to the
+    # servo's share of it.
     servo = builder.AddSystem(
         OperationalSpaceServo(
             plant=controller_plant,
             frames=frames,
-            config=scenario.servo,
+            config=dataclasses.replace(scenario.servo, saturate_torques=False),
             augmented_object=augmented,
             load_inertia=load_inertia(scenario, object_body) if augmented else None,
         )
@@ -396,8 +437,28 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         if sensed:
             grasp_wrenches = _stack(builder, sensed, "grasp_wrenches")
 
+    # The null-space torques (eq. 9, 10 from the servo; eq. 13 from the dextrous section) belong
+    # to Γ whichever systems are present, each once: the servo's Γ holds its own, and the
+    # dextrous torque joins it; the allocator, which replaces the servo's Γ by Σ J_iᵀ F_i, is
+    # given both to add (and to keep within the limits and count in the effort).
+    n = controller_plant.num_velocities()
+    dextrous = None
+    if scenario.dextrous is not None:
+        dextrous = builder.AddSystem(DextrousNullSpace(plant=controller_plant, config=scenario.dextrous))
+        dextrous.set_name("dextrous_null_space")
+        builder.Connect(state, dextrous.get_estimated_state_input_port())
+        builder.Connect(estimator.get_operational_model_output_port(), dextrous.get_operational_model_input_port())
+
+    def plus_dextrous(port, name):
+        if dextrous is None:
+            return port
+        total = builder.AddSystem(Adder(2, n))
+        total.set_name(name)
+        builder.Connect(port, total.get_input_port(0))
+        builder.Connect(dextrous.get_generalized_force_output_port(), total.get_input_port(1))
+        return total.get_output_port()
+
     # With an allocator, F⊕ is split among the effectors by the minimum-effort QP.
-    applied = servo.get_generalized_force_output_port()
     allocator = None
     if scenario.allocator is not None:
         if not augmented:
@@ -408,25 +469,19 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         builder.Connect(state, allocator.get_estimated_state_input_port())
         builder.Connect(servo.get_operational_force_output_port(), allocator.get_augmented_force_input_port())
         builder.Connect(servo.get_effector_dynamics_output_port(), allocator.get_effector_dynamics_input_port())
-        applied = allocator.get_generalized_force_output_port()
-
-    # The dextrous null-space torques join the servo's (eq. 13), then the effort limits apply.
-    dextrous = None
-    if scenario.dextrous is not None:
-        dextrous = builder.AddSystem(DextrousNullSpace(plant=controller_plant, config=scenario.dextrous))
-        dextrous.set_name("dextrous_null_space")
-        builder.Connect(state, dextrous.get_estimated_state_input_port())
-        builder.Connect(estimator.get_operational_model_output_port(), dextrous.get_operational_model_input_port())
-        n = controller_plant.num_velocities()
-        total = builder.AddSystem(Adder(2, n))
-        total.set_name("servo_plus_null_space")
-        builder.Connect(applied, total.get_input_port(0))
-        builder.Connect(dextrous.get_generalized_force_output_port(), total.get_input_port(1))
-        lower, upper = servo.torque_limits
-        limits = builder.AddSystem(Saturation(np.maximum(lower, -1e300), np.minimum(upper, 1e300)))
-        limits.set_name("effort_limits")
-        builder.Connect(total.get_output_port(), limits.get_input_port())
-        applied = limits.get_output_port()
+        null_space = plus_dextrous(servo.get_null_space_force_output_port(), "null_space_torques")
+        builder.Connect(null_space, allocator.get_null_space_torque_input_port())
+        command = allocator.get_generalized_force_output_port()
+    else:
+        command = plus_dextrous(servo.get_generalized_force_output_port(), "servo_plus_null_space")
+    lower, upper = servo.torque_limits
+    limits = builder.AddSystem(
+        _EffortLimits(lower=lower, upper=upper, clamp=scenario.servo.saturate_torques and np.isfinite(upper).any())
+    )
+    limits.set_name("effort_limits")
+    builder.Connect(command, limits.get_input_port(0))
+    builder.Connect(servo.get_status_output_port(), limits.get_input_port(1))
+    applied = limits.get_output_port(0)
     _connect_actuation(builder, plant, robots, controller_plant, scenario, applied)
 
     period = scenario.logging.period
@@ -434,7 +489,7 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         "state": true_state,
         "generalized_force": applied,
         "operational_force": servo.get_operational_force_output_port(),
-        "status": servo.get_status_output_port(),
+        "status": limits.get_output_port(1),
         "measured_wrench": measured_wrench,
     }
     if dextrous is not None:

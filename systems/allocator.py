@@ -15,6 +15,7 @@ from systems.operational_space import SPATIAL_DIRECTIONS
 STATUS_EXACT = 0
 STATUS_SOFTENED = 1
 STATUS_HELD = 2
+STATUS_INTERNAL_SOFTENED = 3
 
 
 @dataclasses.dataclass
@@ -31,6 +32,9 @@ class AugmentedObjectAllocatorConfig:
             or k); empty: the internal wrenches are left to the effort criterion (not constrained).
         equality_softening_weight: ρ of the soft problem ½ FᵀPF + ½ ρ‖G F − F⊕‖², relative to
             max diag(P): how much more the residual weighs than the effort when F⊕ cannot be met.
+        internal_softening_weight: ρ_σ of the slack ½ ρ_σ‖σ‖² by which the internal wrenches may
+            leave their bands when not even the bands can hold within the effort limits, relative
+            to max diag(P); larger than ρ, so that the bands give way after F⊕ does.
         eps_abs, eps_rel: OSQP's absolute (N, N·m) and relative tolerances. OSQP stops when every
             residual of the optimality conditions is below eps_abs + eps_rel · (size of the terms),
             e.g. each torque within its limit to 1e-6 + 1e-6 · max(|F⊕|, |Γ|). Polishing (on by
@@ -60,6 +64,7 @@ class AugmentedObjectAllocatorConfig:
     internal_setpoint: list[float] = dataclasses.field(default_factory=list)
     internal_bound: list[float] = dataclasses.field(default_factory=list)
     equality_softening_weight: float = 1e4
+    internal_softening_weight: float = 1e6
     eps_abs: float = 1e-6
     eps_rel: float = 1e-6
     eps_prim_inf: float = 1e-4
@@ -93,6 +98,7 @@ class AugmentedObjectAllocator(LeafSystem):
         - estimated_state
         - augmented_force
         - effector_dynamics (optional)
+        - null_space_torque (optional)
         output_ports:
         - generalized_force
         - effector_wrenches
@@ -104,15 +110,22 @@ class AugmentedObjectAllocator(LeafSystem):
     augmented object's equations of motion (eq. 14). Every tick this system evaluates, at the
     estimated configuration, each effector's Jacobian J_i at O and the grasp points, and solves
 
-        minimize Σ_i Γ_iᵀ W Γ_i  (Γ_i = J_iᵀ F_i)   s.t.   Σ_i F_i = F⊕,
-                 τ_min ≤ Σ_i J_iᵀ F_i ≤ τ_max,   s − δ ≤ E F ≤ s + δ  (when bounded)
+        minimize ‖Γ‖²_W,  Γ = Σ_i J_iᵀ F_i + Γ_N   s.t.   Σ_i F_i = F⊕,
+                 τ_min ≤ Γ ≤ τ_max,   s − δ ≤ E (F − a) ≤ s + δ  (when bounded)
 
     with `MinimumEffortQP` (systems/force_allocation.py, which documents the internal wrenches E).
-    When F⊕ is beyond what the arms can exert within their limits, it outputs the closest
-    distribution within the limits (status 1); the next feasible tick is exact again (status 0).
-    Γ = Σ_i J_iᵀ F_i; for non-redundant arms it carries each arm's own dynamics, which F⊕ already
-    includes (the additive property of eq. 14). For a redundant arm, null-space torques (eq. 9, 10)
-    are to be added to Γ downstream; the torque limits here bound Jᵀ F alone.
+    Γ is the torque the joints receive: a joint shared by several effectors (a torso) is counted
+    once, on its total torque, and Γ_N, the null-space torques (the servo's N_T (g − k_vn A v) of
+    eq. 9, 10 and a DextrousNullSpace's N_T Γ₀ of eq. 13, `null_space_torque`), is part of it, in
+    the effort and in the limits. Γ carries each arm's own dynamics, which F⊕ already includes
+    (the additive property of eq. 14).
+
+    Beyond reach the effort limits always hold: when F⊕ cannot be met within them, the closest
+    split within the limits and the internal bands (status 1); when not even the bands can hold
+    within the limits, they give way too (status 3). The next feasible tick is exact again
+    (status 0). Every tick with finite inputs outputs a new finite Γ within the limits; Γ_N is
+    scaled down (never clipped: it stays in the null space) on a tick where it alone exceeds a
+    limit.
 
     Geometry. Each effector's operational frame (an OperationalFrameConfig: frame F_i and offset
     p_FO) locates O on that effector, so J_i is the Jacobian of F_i's point O. The grasp point p_i
@@ -126,12 +139,16 @@ class AugmentedObjectAllocator(LeafSystem):
         effector_dynamics: a_i (m each, stacked), the part of F_i effector i spends on its own
             motion, Λ_i (F* − J̇_i v) + J̄_iᵀ b + p_i (the servo's `effector_dynamics`); the
             object receives W_i = F_i − a_i. Unconnected: zero.
-        generalized_force: Γ (n), held between ticks; never NaN.
+        null_space_torque: Γ_N (n), torques the joints receive besides Jᵀ F (the servo's
+            `null_space_force`, plus a DextrousNullSpace's output). Unconnected: zero.
+        generalized_force: Γ = Jᵀ F + Γ_N (n), within the effort limits, held between ticks;
+            never NaN.
         effector_wrenches: F_i (m each, stacked), each effector's operational force at O.
         internal_wrench: E W = E (F − a) (k), the internal wrenches the effectors apply to the
             object, labels `internal_labels` (squeeze N, twist N·m); the bounds apply to these.
-        status: 0 exact, 1 softened (F⊕ not met: the limits win), 2 held (a non-finite input, or
-            neither problem solved: every output keeps its last value).
+        status: 0 exact, 1 softened (F⊕ not met: the limits win), 3 internal bands softened too
+            (the limits win over the bands), 2 held (a non-finite input: every output keeps its
+            last value).
 
     State. The outputs and the last exact and soft solutions (OSQP's warm starts) are discrete
     state; OSQP's workspace (factorization, adapted step size ρ) and the plant context are scratch
@@ -156,9 +173,10 @@ class AugmentedObjectAllocator(LeafSystem):
         super().__init__()
         if not (isinstance(config.rate, (int, float)) and math.isfinite(config.rate) and config.rate > 0):
             raise ValueError(f"allocator.rate={config.rate!r} must be a positive number of Hz")
-        weight = config.equality_softening_weight
-        if not (isinstance(weight, (int, float)) and math.isfinite(weight) and weight > 0):
-            raise ValueError(f"allocator.equality_softening_weight={weight!r} must be positive")
+        for name in ("equality_softening_weight", "internal_softening_weight"):
+            weight = getattr(config, name)
+            if not (isinstance(weight, (int, float)) and math.isfinite(weight) and weight > 0):
+                raise ValueError(f"allocator.{name}={weight!r} must be positive")
         for name in ("eps_abs", "eps_rel", "eps_prim_inf"):
             value = getattr(config, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
@@ -253,8 +271,10 @@ class AugmentedObjectAllocator(LeafSystem):
             max_iter=config.max_iter,
             polish=config.polish,
             softening_weight=config.equality_softening_weight,
+            internal_softening_weight=config.internal_softening_weight,
         )
         self._qp = self.MakeQP()
+        self._qp_lower, self._qp_upper = lower, upper
         mN = m * N
         self._mN = mN
         self._num_hard = self._qp.num_constraints
@@ -266,13 +286,16 @@ class AugmentedObjectAllocator(LeafSystem):
         self._state_port = self.DeclareVectorInputPort(name="estimated_state", size=plant.num_multibody_states())
         self._augmented_force_port = self.DeclareVectorInputPort(name="augmented_force", size=m)
         self._dynamics_port = self.DeclareVectorInputPort(name="effector_dynamics", size=mN)
+        self._null_space_port = self.DeclareVectorInputPort(name="null_space_torque", size=n)
         self._zero_dynamics = np.zeros(mN)
         torque_index = self.DeclareDiscreteState(n)
         wrench_index = self.DeclareDiscreteState(mN)
         internal_index = self.DeclareDiscreteState(k)
         status_index = self.DeclareDiscreteState(1)
-        # Warm starts: [x_exact (mN), y_exact, has_exact, x_soft (mN), y_soft, last status].
-        self._warm_size = mN + self._num_hard + 1 + mN + self._num_soft + 1
+        # Warm starts: [x_exact (mN), y_exact, has_exact, x_soft (mN), y_soft, x_softer (mN + k),
+        # y_softer, last status].
+        self._softer_size = (mN + k + self._num_soft) if self._bounded else 0
+        self._warm_size = mN + self._num_hard + 1 + mN + self._num_soft + self._softer_size + 1
         warm_index = self.DeclareDiscreteState(self._warm_size)
         self._torque_index, self._wrench_index = int(torque_index), int(wrench_index)
         self._internal_index, self._status_index, self._warm_index = (
@@ -293,6 +316,9 @@ class AugmentedObjectAllocator(LeafSystem):
 
     def get_effector_dynamics_input_port(self):
         return self._dynamics_port
+
+    def get_null_space_torque_input_port(self):
+        return self._null_space_port
 
     def get_augmented_force_input_port(self):
         return self._augmented_force_port
@@ -370,18 +396,28 @@ class AugmentedObjectAllocator(LeafSystem):
         except ValueError:
             status[0] = STATUS_HELD  # coincident grasp points: no grasp line
             return
-        mN, nh, ns = self._mN, self._num_hard, self._num_soft
+        mN, nh, ns, k = self._mN, self._num_hard, self._num_soft, self._k
         warm = context.get_discrete_state(self._warm_index).get_value()
         x_exact, y_exact, has_exact = warm[:mN], warm[mN : mN + nh], warm[mN + nh] > 0
         soft_at = mN + nh + 1
-        x_soft, y_soft, last_status = warm[soft_at : soft_at + mN], warm[soft_at + mN : soft_at + mN + ns], warm[-1]
-        # The soft problem starts from its last solution within a softened episode, else from 0.
+        softer_at = soft_at + mN + ns
+        x_soft, y_soft = warm[soft_at : soft_at + mN], warm[soft_at + mN : softer_at]
+        last_status = warm[-1]
+        # Each soft level starts from its last solution within its episode, else from 0.
         soft_start = (x_soft, y_soft) if last_status == STATUS_SOFTENED else (np.zeros(mN), np.zeros(ns))
+        softer_start = None
+        if self._bounded:
+            x_softer = warm[softer_at : softer_at + mN + k]
+            y_softer = warm[softer_at + mN + k : softer_at + self._softer_size]
+            softer_start = (
+                (x_softer, y_softer) if last_status == STATUS_INTERNAL_SOFTENED else (np.zeros(mN + k), np.zeros(ns))
+            )
         # The effectors' own dynamics a_i (the force each needs to move itself as the object
         # moves): what they apply to the object is W_i = F_i − a_i, and the internal wrenches are
         # those of W. Unconnected: a = 0 (massless effectors).
         a = self._dynamics_port.Eval(context) if self._dynamics_port.HasValue(context) else self._zero_dynamics
-        if not math.isfinite(a.sum()):
+        Gamma_N = self._null_space_port.Eval(context) if self._null_space_port.HasValue(context) else None
+        if not math.isfinite(a.sum()) or (Gamma_N is not None and not math.isfinite(Gamma_N.sum())):
             status[0] = STATUS_HELD
             return
         offset = E @ a if self._k else None
@@ -391,13 +427,17 @@ class AugmentedObjectAllocator(LeafSystem):
             E=E if self._bounded else None,
             internal_lower=self._internal_lower + offset if self._bounded else self._internal_lower,
             internal_upper=self._internal_upper + offset if self._bounded else self._internal_upper,
+            null_space_torque=Gamma_N,
             warm_start=(x_exact, y_exact) if has_exact else None,
             soft_warm_start=soft_start,
+            softer_warm_start=softer_start,
         )
         Gamma = J.T @ F
-        if result == AllocationStatus.FAILED or not math.isfinite(Gamma.sum()):
-            status[0] = STATUS_HELD
-            return
+        if Gamma_N is not None:
+            Gamma += info.null_space_scale * Gamma_N
+        # OSQP meets a limit to its tolerance (eps_abs + eps_rel · |Γ|): Γ is the torque the plant
+        # receives, so it is put within the limits exactly (a change within that tolerance).
+        np.clip(Gamma, self._qp_lower, self._qp_upper, out=Gamma)
         discrete_state.get_mutable_value(self._torque_index)[:] = Gamma
         discrete_state.get_mutable_value(self._wrench_index)[:] = F
         if self._k:
@@ -407,10 +447,12 @@ class AugmentedObjectAllocator(LeafSystem):
             new_warm[:mN] = F
             new_warm[mN : mN + nh] = info.y
             new_warm[mN + nh] = 1.0
-            new_warm[-1] = STATUS_EXACT
-            status[0] = STATUS_EXACT
-        else:
+        elif result == AllocationStatus.SOFTENED and info.y.size == ns:
             new_warm[soft_at : soft_at + mN] = F
-            new_warm[soft_at + mN : soft_at + mN + ns] = info.y
-            new_warm[-1] = STATUS_SOFTENED
-            status[0] = STATUS_SOFTENED
+            new_warm[soft_at + mN : softer_at] = info.y
+        elif result == AllocationStatus.INTERNAL_SOFTENED and info.y.size == ns:
+            new_warm[softer_at : softer_at + mN] = F
+            new_warm[softer_at + mN : softer_at + mN + k] = info.slack
+            new_warm[softer_at + mN + k : softer_at + self._softer_size] = info.y
+        new_warm[-1] = int(result)
+        status[0] = int(result)

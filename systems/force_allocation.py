@@ -44,6 +44,7 @@ import math
 
 import numpy as np
 import osqp
+import scipy.linalg
 import scipy.sparse
 
 TRANSLATIONAL_ROWS = (3, 4, 5)
@@ -55,13 +56,16 @@ class AllocationStatus(enum.IntEnum):
 
     EXACT: Σ F_i = F⊕ and every limit holds (to the solver's tolerance).
     SOFTENED: the limits cannot all hold with Σ F_i = F⊕; F is the closest distribution within the
-        limits (see `MinimumEffortQP`).
-    FAILED: neither problem was solved; F is not to be used (a system holds its last output).
+        effort limits and the internal-wrench bands (see `MinimumEffortQP`).
+    FAILED: the input was not finite; F is not to be used (a system holds its last output).
+    INTERNAL_SOFTENED: not even the internal-wrench bands can hold within the effort limits; F is
+        within the effort limits, closest to F⊕ and to the bands.
     """
 
     EXACT = 0
     SOFTENED = 1
     FAILED = 2
+    INTERNAL_SOFTENED = 3
 
 
 def grasp_map(num_effectors: int, num_directions: int) -> np.ndarray:
@@ -79,39 +83,59 @@ def effort_weights(torque_lower: np.ndarray, torque_upper: np.ndarray) -> np.nda
 
 
 def effort_matrices(J: np.ndarray, weights: np.ndarray, num_directions: int) -> np.ndarray:
-    """H_i = J_i W J_iᵀ of every effector, shape (N, m, m); J is the stacked mN × n Jacobian."""
+    """H_i = J_i W J_iᵀ of every effector, shape (N, m, m); J is the stacked mN × n Jacobian.
+
+    The diagonal blocks of `effort_matrix`; alone they are the whole of it only when no joint is
+    shared by two effectors."""
     blocks = np.asarray(J, dtype=float).reshape(-1, num_directions, J.shape[1])  # (N, m, n)
     return (blocks * weights) @ blocks.transpose(0, 2, 1)
 
 
-def minimum_effort_wrenches(J: np.ndarray, weights: np.ndarray, F_plus: np.ndarray) -> np.ndarray:
-    """The closed-form minimum-effort split, F = H⁻¹Gᵀ(G H⁻¹ Gᵀ)⁻¹ F⊕, stacked (mN).
+def effort_matrix(J: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """H = J W Jᵀ (mN × mN): ‖Γ‖²_W = Fᵀ H F for Γ = Jᵀ F = Σ_i J_iᵀ F_i.
 
-    F_i = H_i⁻¹ (Σ_j H_j⁻¹)⁻¹ F⊕. Needs every H_i positive definite (each J_i of full row rank
-    with positive weights); where one is singular the minimizer is not unique, and the minimum-norm
-    solution of the optimality conditions [2H Gᵀ; G 0] [F; λ] = [0; F⊕] is returned instead.
+    Block (i, j) is J_i W J_jᵀ, non-zero exactly where the chains of effectors i and j share a
+    joint (a torso): the torque a shared joint receives is the sum of the effectors' shares, and
+    its effort is counted once, on that sum."""
+    J = np.asarray(J, dtype=float)
+    return (J * np.asarray(weights, dtype=float)) @ J.T
+
+
+def minimum_effort_wrenches(
+    J: np.ndarray, weights: np.ndarray, F_plus: np.ndarray, null_space_torque: np.ndarray | None = None
+) -> np.ndarray:
+    """The closed-form minimum-effort split, stacked (mN).
+
+    Minimizes the effort of the torques the joints receive, ‖Jᵀ F + Γ_N‖²_W, subject to
+    G F = F⊕ (Γ_N: torques added to Jᵀ F, e.g. the null-space torques; default 0). With
+    H = J W Jᵀ positive definite and Γ_N = 0 it is the weighted pseudo-inverse
+    F = H⁻¹Gᵀ(G H⁻¹ Gᵀ)⁻¹ F⊕; in general the optimality conditions
+    [2H Gᵀ; G 0] [F; λ] = [−2 J W Γ_N; F⊕] are solved, by least squares (the minimum-norm
+    minimizer) where H is singular (more operational directions than the joints can produce
+    independently).
     """
     F_plus = np.asarray(F_plus, dtype=float)
+    J = np.asarray(J, dtype=float)
     m = F_plus.shape[0]
-    H = effort_matrices(J, weights, m)
+    mN = J.shape[0]
+    N = mN // m
+    H = effort_matrix(J, weights)
+    G = grasp_map(N, m)
+    K = np.zeros((mN + m, mN + m))
+    K[:mN, :mN] = 2.0 * H
+    K[:mN, mN:] = G.T
+    K[mN:, :mN] = G
+    rhs = np.concatenate([np.zeros(mN), F_plus])
+    if null_space_torque is not None:
+        rhs[:mN] = -2.0 * (J * weights) @ np.asarray(null_space_torque, dtype=float)
     try:
-        H_inv = np.linalg.inv(H)
-        total = H_inv.sum(axis=0)  # G H⁻¹ Gᵀ = Σ H_i⁻¹
-        F = (H_inv @ np.linalg.solve(total, F_plus)).reshape(-1)
-        if np.all(np.isfinite(F)):
+        F = np.linalg.solve(K, rhs)[:mN]
+        # A singular H makes K singular or nearly so: accept the direct solve only if it solves K.
+        if np.all(np.isfinite(F)) and np.linalg.cond(K) < 1e12:
             return F
     except np.linalg.LinAlgError:
         pass
-    # A singular H_i: the minimum-norm solution of the optimality conditions.
-    N = H.shape[0]
-    K = np.zeros((m * N + m, m * N + m))
-    for i in range(N):
-        K[i * m : (i + 1) * m, i * m : (i + 1) * m] = 2.0 * H[i]
-    G = grasp_map(N, m)
-    K[: m * N, m * N :] = G.T
-    K[m * N :, : m * N] = G
-    rhs = np.concatenate([np.zeros(m * N), F_plus])
-    return np.linalg.lstsq(K, rhs, rcond=None)[0][: m * N]
+    return np.linalg.lstsq(K, rhs, rcond=None)[0][:mN]
 
 
 def equal_split_wrenches(F_plus: np.ndarray, num_effectors: int) -> np.ndarray:
@@ -120,15 +144,20 @@ def equal_split_wrenches(F_plus: np.ndarray, num_effectors: int) -> np.ndarray:
 
 
 def effector_torques(J: np.ndarray, F: np.ndarray, num_directions: int) -> np.ndarray:
-    """Γ_i = J_iᵀ F_i of every effector, shape (N, n)."""
+    """Γ_i = J_iᵀ F_i of every effector, shape (N, n); the joints receive their sum Jᵀ F."""
     m = num_directions
     N = J.shape[0] // m
     return np.stack([J[i * m : (i + 1) * m].T @ F[i * m : (i + 1) * m] for i in range(N)])
 
 
-def total_effort(J: np.ndarray, weights: np.ndarray, F: np.ndarray, num_directions: int) -> float:
-    """Σ_i Γ_iᵀ W Γ_i with Γ_i = J_iᵀ F_i (the objective the allocation minimizes)."""
-    Gamma = effector_torques(J, F, num_directions)
+def total_effort(
+    J: np.ndarray, weights: np.ndarray, F: np.ndarray, num_directions: int, null_space_torque=None
+) -> float:
+    """‖Γ‖²_W of the torques the joints receive, Γ = Σ_i J_iᵀ F_i (+ Γ_N): a joint shared by
+    several effectors counted once, on its total torque (the objective the allocation minimizes)."""
+    Gamma = np.asarray(J, dtype=float).T @ np.asarray(F, dtype=float)
+    if null_space_torque is not None:
+        Gamma = Gamma + null_space_torque
     return float(np.sum(Gamma**2 * weights))
 
 
@@ -283,25 +312,34 @@ class AllocationInfo:
     """What one `MinimumEffortQP.solve` did.
 
     Attributes:
-        iterations: ADMM iterations of the problem(s) solved this call (hard + soft).
-        hard_status, soft_status: OSQP's status strings ("" where not run).
+        iterations: ADMM iterations of the problem(s) solved this call (every level tried).
+        hard_status, soft_status, softer_status: OSQP's status strings of the levels EXACT,
+            SOFTENED, INTERNAL_SOFTENED ("" where not run).
         polished: OSQP's polishing succeeded on the accepted problem.
         completed: OSQP stopped unconverged (max_iter) and the active-set completion of its
             iterate was accepted (verified optimal, see `active_set_solution`).
-        y: the multipliers of the accepted problem's constraints, OSQP's convention (P F + Aᵀ y = 0;
-            y > 0 at an upper bound, < 0 at a lower one): the hard problem's rows [G; Jᵀ; E] (see
-            `MinimumEffortQP.bounds`) when EXACT, the soft problem's [Jᵀ; E] when SOFTENED.
-        softening_weight: the absolute ρ used when SOFTENED, else 0.
+        fallback: OSQP failed at every level; F is the closed form scaled into the limits.
+        y: the multipliers of the accepted problem's constraints, OSQP's convention (P F + q + Aᵀ y
+            = 0; y > 0 at an upper bound, < 0 at a lower one): the hard problem's rows [G; Jᵀ; E]
+            (see `MinimumEffortQP.bounds`) when EXACT, the soft problems' [Jᵀ; E] otherwise.
+        softening_weight: the absolute ρ used when softened, else 0.
+        slack: σ (k), how far each internal wrench is outside its band, when INTERNAL_SOFTENED.
+        null_space_scale: α of the null-space torque α Γ_N the joints receive (1 unless Γ_N alone
+            exceeds a limit).
         residual: ‖G F − F⊕‖∞ (a property, computed when read).
     """
 
     iterations: int = 0
     hard_status: str = ""
     soft_status: str = ""
+    softer_status: str = ""
     polished: bool = False
     completed: bool = False
+    fallback: bool = False
     y: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
     softening_weight: float = 0.0
+    slack: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
+    null_space_scale: float = 1.0
     F: np.ndarray | None = dataclasses.field(default=None, repr=False)
     F_plus: np.ndarray | None = dataclasses.field(default=None, repr=False)
 
@@ -397,44 +435,62 @@ class _SparsePattern:
 
 
 class MinimumEffortQP:
-    """The minimum-effort allocation with limits, as two OSQP problems set up once.
+    """The minimum-effort allocation with limits, as OSQP problems set up once.
 
-    Hard problem (variables F, mN):
+    Hard problem (variables F, mN), with Γ_N the torques added to Jᵀ F (the null-space torques
+    of eq. 9, 10, 13; default 0) and Γ = Jᵀ F + Γ_N what the joints receive:
 
-        minimize ½ Fᵀ P F,  P = 2 blockdiag(H_i)
+        minimize ‖Jᵀ F + Γ_N‖²_W = ½ Fᵀ P F + qᵀ F + const,  P = 2 J W Jᵀ,  q = 2 J W Γ_N
         subject to  G F = F⊕                                   (m equality rows)
-                    τ_min ≤ Jᵀ F ≤ τ_max                       (one row per joint with a finite limit)
+                    τ_min ≤ Jᵀ F + Γ_N ≤ τ_max                 (one row per joint with a finite limit)
                     s − δ ≤ E F ≤ s + δ                        (k internal rows, when bounded)
 
-    Jᵀ F = Σ_i J_iᵀ F_i, so a joint shared by several effectors is bounded on its total torque.
-    When it is primal infeasible (or OSQP fails), the soft problem gives "the closest distribution
-    within the limits":
+    Jᵀ F = Σ_i J_iᵀ F_i, so a joint shared by several effectors (a torso) is bounded, and its
+    effort counted, on its total torque: P has the cross blocks 2 J_i W J_jᵀ of effectors whose
+    chains share joints (for disjoint chains it is 2 blockdiag(J_i W J_iᵀ)).
 
-        minimize ½ Fᵀ P F + ½ ρ ‖G F − F⊕‖²   subject to the inequality rows only,
+    When the hard problem is primal infeasible (or OSQP fails), the levels below are tried in
+    order; the effort limits stay hard in every one:
 
-    with ρ = softening_weight · max diag(P) at that tick, so that the residual outweighs the effort
-    by that factor whatever the units; the status is then SOFTENED, and the next feasible tick is
-    EXACT again. OSQP sees both problems scaled (objective divided by max diag(P), variables
-    scaled to a unit diagonal of P, see `_sources`); F and the multipliers `info.y` are returned
-    in the problem's own units.
+    1. SOFTENED, F⊕ gives way: minimize ½ FᵀPF + qᵀF + ½ ρ ‖G F − F⊕‖² subject to the torque
+       and internal rows, with ρ = softening_weight · max diag(P) at that tick, so that the
+       residual outweighs the effort by that factor whatever the units ("the closest
+       distribution within the limits").
+    2. INTERNAL_SOFTENED, the internal-wrench bands give way too (only when there are internal
+       rows: the torque limits and the bands can conflict when F⊕ is far beyond reach): slack
+       variables σ (k) turn the internal rows into s − δ ≤ E F + σ ≤ s + δ and add
+       ½ ρ_σ ‖σ‖² to the objective, ρ_σ = internal_softening_weight · max diag(P) (≫ ρ: the bands
+       give way after F⊕ does). It is feasible whenever Γ_N is within the limits (F = 0, σ = the
+       band's offset), which `solve` ensures by scaling Γ_N down (`info.null_space_scale`).
+    3. If OSQP fails even there, the closed-form split scaled into the limits,
+       F = α F_min (α ∈ [0, 1], the largest that keeps every limit): always finite and within
+       the limits (status of level 2, or 1 without internal rows; `info.fallback`).
+
+    So every call returns a finite split within the effort limits (FAILED only for non-finite
+    input); the next feasible tick is EXACT again. OSQP sees each problem scaled (objective
+    divided by max diag(P), variables scaled to a unit diagonal of P, see `_sources`); F and the
+    multipliers `info.y` are returned in the problem's own units.
 
     Sparsity: the pattern is fixed at construction with a dense block wherever a value may be
-    non-zero: P's diagonal m×m blocks (upper triangle; the soft problem adds the diagonals of the
-    off-diagonal blocks, from ρ GᵀG); in A, G's identity blocks, for each constrained joint j and
-    each effector i whose chain contains j a dense 1×m block (the entries J_i[:, j]), and dense E
-    rows. Each call gathers the values from J, E and the scaling through index maps precomputed
-    into the CSC data arrays and passes them to `OSQP.update(Px=, Px_idx=, Ax=, Ax_idx=, l=, u=)`:
-    no setup after the first call.
+    non-zero: P's diagonal m×m blocks (upper triangle) and its off-diagonal blocks (i, j) of
+    effectors whose chains share a joint (the soft problems add the diagonals of the remaining
+    off-diagonal blocks, from ρ GᵀG, and unit entries for the slacks); in A, G's identity blocks,
+    for each constrained joint j and each effector i whose chain contains j a dense 1×m block
+    (the entries J_i[:, j]), dense E rows and the slacks' constant entries. Each call gathers the
+    values from J, E and the scaling through index maps precomputed into the CSC data arrays and
+    passes them to `OSQP.update(Px=, Px_idx=, Ax=, Ax_idx=, q=, l=, u=)`: no setup after the
+    first call.
 
     Warm start: OSQP starts each solve from the previous iterate. An infeasible solve leaves an
     iterate that diverged along the infeasibility certificate, so after one the next hard solve is
     re-seeded with the last EXACT solution (primal and dual), or with the closed form if there was
-    none. A caller that keeps the warm start elsewhere (a Drake Context) passes it to `solve`.
+    none; the first soft (softer) tick of an episode starts from F = 0. A caller that keeps the
+    warm starts elsewhere (a Drake Context) passes them to `solve`.
 
     Unconverged solves: near the boundary of feasibility ADMM can stop at max_iter; its iterate's
     multipliers then usually name the active set already, and `active_set_solution` solves the
     problem on that active set and accepts the result only if it satisfies the KKT conditions
-    (`info.completed`). Otherwise the hard problem counts as failed and the soft one runs.
+    (`info.completed`). Otherwise that level counts as failed and the next one runs.
 
     Args:
         effector_joints: for each effector, the velocity indices of the joints that move its frame.
@@ -447,6 +503,7 @@ class MinimumEffortQP:
         check_termination: OSQP checks convergence every this many iterations (OSQP's default is
             25; a warm-started tick here converges in 20 to 50, so 5 saves up to 20 iterations).
         softening_weight: ρ relative to max diag(P).
+        internal_softening_weight: ρ_σ relative to max diag(P).
     """
 
     def __init__(
@@ -465,6 +522,7 @@ class MinimumEffortQP:
         polish: bool = True,
         check_termination: int = 5,
         softening_weight: float = 1e4,
+        internal_softening_weight: float = 1e6,
     ):
         self.m = m = int(num_directions)
         self.N = N = len(effector_joints)
@@ -474,18 +532,24 @@ class MinimumEffortQP:
             raise ValueError(f"MinimumEffortQP needs at least one effector and one direction (N={N}, m={m})")
         if not (np.all(np.isfinite(weights)) and np.all(weights > 0)):
             raise ValueError(f"joint weights {weights.tolist()} must be finite and positive")
-        if not (math.isfinite(softening_weight) and softening_weight > 0):
-            raise ValueError(f"softening_weight={softening_weight!r} must be positive")
+        for name, value in (
+            ("softening_weight", softening_weight),
+            ("internal_softening_weight", internal_softening_weight),
+        ):
+            if not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name}={value!r} must be positive")
         lower = np.asarray(torque_lower, dtype=float)
         upper = np.asarray(torque_upper, dtype=float)
         if lower.shape != (n,) or upper.shape != (n,) or np.any(lower > upper):
             raise ValueError("torque limits must be n values each with lower <= upper")
         if np.any(lower > 0) or np.any(upper < 0):
-            raise ValueError("torque limits must contain zero (the soft problem needs F = 0 feasible)")
+            raise ValueError("torque limits must contain zero (the soft problems need F = 0 feasible)")
         self.k = k = int(num_internal)
         self._two_weights = 2.0 * weights
         self._weights = weights
+        self._lower_all, self._upper_all = lower, upper
         self._softening_weight = float(softening_weight)
+        self._slack_scale = 1.0 / math.sqrt(float(internal_softening_weight))  # σ = slack_scale · σ̃
         self._scale_variables = True
         self._A_source = np.zeros(m * N * n + k * m * N + m * N)  # [J D, E D, D], reused
         self._A_source_J = self._A_source[: m * N * n].reshape(m * N, n)
@@ -500,34 +564,25 @@ class MinimumEffortQP:
             on_chain[joints, i] = True
         # J entries outside every chain must be zero: they have no place in the pattern.
         self._outside = np.flatnonzero(np.repeat(~on_chain.T, m, axis=0))  # flat indices into J (mN × n)
+        # Effectors i, j whose chains share a joint: P's block (i, j) is not zero.
+        self.shared = (on_chain.T.astype(int) @ on_chain.astype(int)) > 0
         constrained = (np.isfinite(lower) | np.isfinite(upper)) & on_chain.any(axis=1)
         self.torque_rows = np.flatnonzero(constrained)
         nt = self.torque_rows.size
         self._mN = mN = m * N
         # Value sources (`_sources`): P from the scaled mN × mN 2 J W Jᵀ (+ ρ GᵀG), A from [J D, E D, D].
-        # P pattern: diagonal blocks, upper triangle.
-        P_rows, P_cols = [], []
-        for i in range(N):
-            a, b = np.triu_indices(m)
-            P_rows.append(i * m + a)
-            P_cols.append(i * m + b)
-        P_rows, P_cols = np.concatenate(P_rows), np.concatenate(P_cols)
+        # P pattern: the upper triangle of the diagonal blocks and of the blocks of sharing effectors.
+        P_mask = np.kron(self.shared, np.ones((m, m), dtype=bool))
+        P_rows, P_cols = np.nonzero(np.triu(P_mask))
         P_source = P_rows * mN + P_cols
         self._P = _SparsePattern((mN, mN), P_rows, P_cols, P_source, np.zeros(P_rows.size))
-        # Soft P adds ρ GᵀG: the diagonals of the off-diagonal blocks (upper triangle), from the same source.
-        off_rows, off_cols = [], []
-        for i in range(N):
-            for j in range(i + 1, N):
-                off_rows.append(i * m + np.arange(m))
-                off_cols.append(j * m + np.arange(m))
-        if off_rows:
-            off_rows, off_cols = np.concatenate(off_rows), np.concatenate(off_cols)
-        else:
-            off_rows = off_cols = np.zeros(0, dtype=int)
-        Ps_rows, Ps_cols = np.concatenate([P_rows, off_rows]), np.concatenate([P_cols, off_cols])
+        self._P_mask = P_mask.astype(float)
+        # The soft problems add ρ GᵀG: the diagonals of every off-diagonal block, from the same source.
+        GtG = grasp_map(N, m).T @ grasp_map(N, m)
+        soft_mask = P_mask | (GtG != 0)
+        Ps_rows, Ps_cols = np.nonzero(np.triu(soft_mask))
         self._P_soft = _SparsePattern((mN, mN), Ps_rows, Ps_cols, Ps_rows * mN + Ps_cols, np.zeros(Ps_rows.size))
-        self._GtG = grasp_map(N, m).T @ grasp_map(N, m)
-        self._block_mask = np.kron(np.eye(N), np.ones((m, m)))
+        self._GtG = GtG
 
         def inequality_entries(row_offset):
             rows, cols, source = [], [], []
@@ -560,6 +615,23 @@ class MinimumEffortQP:
         self.has_soft = nt + k > 0
         if self.has_soft:
             self._A_soft = _SparsePattern((nt + k, mN), rows, cols, source, np.zeros(rows.size))
+        if k:
+            # The softer problem: variables [F̃; σ̃], P̃ = blockdiag(P̃_soft, I), A = [Ã_soft, [0; s_σ I]].
+            slack = mN + np.arange(k)
+            self._P_softer = _SparsePattern(
+                (mN + k, mN + k),
+                np.concatenate([Ps_rows, slack]),
+                np.concatenate([Ps_cols, slack]),
+                np.concatenate([Ps_rows * mN + Ps_cols, np.full(k, -1)]),
+                np.concatenate([np.zeros(Ps_rows.size), np.ones(k)]),
+            )
+            self._A_softer = _SparsePattern(
+                (nt + k, mN + k),
+                np.concatenate([rows, nt + np.arange(k)]),
+                np.concatenate([cols, slack]),
+                np.concatenate([source, np.full(k, -1)]),
+                np.concatenate([np.zeros(rows.size), np.full(k, self._slack_scale)]),
+            )
         self._torque_lower = lower[self.torque_rows]
         self._torque_upper = upper[self.torque_rows]
         self.num_constraints = m + nt + k
@@ -577,9 +649,12 @@ class MinimumEffortQP:
         )
         self._hard = None
         self._soft = None
+        self._softer = None
         self._last_exact = None  # (x, y) of the last EXACT solve
         self._hard_spoiled = False
         self._soft_fresh = True
+        self._softer_fresh = True
+        self._zero_torque = np.zeros(n)
 
     # ----------------------------------------------------------------------------------------
     def _sources(self, J, E):
@@ -617,7 +692,7 @@ class MinimumEffortQP:
         return (H2 + self._softening_weight * (D[:, None] * self._GtG * D)).ravel()
 
     def setup(self, J: np.ndarray, E: np.ndarray | None = None) -> None:
-        """Sets both OSQP problems up with the pattern (values from J, E). Called by the first solve."""
+        """Sets the OSQP problems up with the pattern (values from J, E). Called by the first solve."""
         J, E = self._check(J, E)
         H2, _, D, A_source = self._sources(J, E)
         self._hard = osqp.OSQP()
@@ -631,10 +706,21 @@ class MinimumEffortQP:
         )
         if self.has_soft:
             self._soft = osqp.OSQP()
+            soft_P = self._soft_P_source(H2, D)
             self._soft.setup(
-                self._P_soft.matrix(self._soft_P_source(H2, D)),
+                self._P_soft.matrix(soft_P),
                 np.zeros(self._mN),
                 self._A_soft.matrix(A_source),
+                self._l[self.m :],
+                self._u[self.m :],
+                **self._settings,
+            )
+        if self.k:
+            self._softer = osqp.OSQP()
+            self._softer.setup(
+                self._P_softer.matrix(soft_P),
+                np.zeros(self._mN + self.k),
+                self._A_softer.matrix(A_source),
                 self._l[self.m :],
                 self._u[self.m :],
                 **self._settings,
@@ -654,35 +740,91 @@ class MinimumEffortQP:
                 raise ValueError(f"E has shape {E.shape}; expected {(self.k, self._mN)}")
         return J, E
 
-    def bounds(self, F_plus, internal_lower=None, internal_upper=None) -> tuple[np.ndarray, np.ndarray]:
-        """(l, u) of the hard problem's rows [G; Jᵀ (torque_rows); E]."""
-        l, u = self._fill_bounds(F_plus, internal_lower, internal_upper)
+    def null_space_within_limits(self, null_space_torque) -> tuple[np.ndarray, float]:
+        """(α Γ_N, α): Γ_N scaled by the largest α ∈ [0, 1] that keeps every joint within its
+        limits, so that F = 0 keeps them (every soft problem stays feasible). α = 1 unless Γ_N
+        alone exceeds a limit; scaling (rather than clipping) keeps Γ_N in the null space."""
+        if null_space_torque is None:
+            return self._zero_torque, 1.0
+        Gamma_N = np.asarray(null_space_torque, dtype=float)
+        if Gamma_N.shape != (self.n,):
+            raise ValueError(f"null_space_torque has shape {Gamma_N.shape}; expected {(self.n,)}")
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(
+                Gamma_N > self._upper_all,
+                self._upper_all / Gamma_N,
+                np.where(Gamma_N < self._lower_all, self._lower_all / Gamma_N, 1.0),
+            )
+        alpha = float(np.clip(ratio.min(initial=1.0), 0.0, 1.0))
+        return (Gamma_N * alpha if alpha < 1.0 else Gamma_N), alpha
+
+    def bounds(
+        self, F_plus, internal_lower=None, internal_upper=None, null_space_torque=None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(l, u) of the hard problem's rows [G; Jᵀ (torque_rows); E] (the torque rows bound Jᵀ F,
+        i.e. τ − Γ_N with Γ_N as `null_space_within_limits` scales it)."""
+        Gamma_N, _ = self.null_space_within_limits(null_space_torque)
+        l, u = self._fill_bounds(F_plus, internal_lower, internal_upper, Gamma_N)
         return l.copy(), u.copy()
 
-    def _fill_bounds(self, F_plus, internal_lower, internal_upper):
+    def _fill_bounds(self, F_plus, internal_lower, internal_upper, Gamma_N):
         l, u = self._l_work, self._u_work
-        l[: self.m] = F_plus
-        u[: self.m] = F_plus
+        m, nt = self.m, self.torque_rows.size
+        l[:m] = F_plus
+        u[:m] = F_plus
+        Gamma_rows = Gamma_N[self.torque_rows]
+        np.subtract(self._torque_lower, Gamma_rows, out=l[m : m + nt])
+        np.subtract(self._torque_upper, Gamma_rows, out=u[m : m + nt])
         if self.k:
-            l[self.m + self.torque_rows.size :] = -np.inf if internal_lower is None else internal_lower
-            u[self.m + self.torque_rows.size :] = np.inf if internal_upper is None else internal_upper
+            l[m + nt :] = -np.inf if internal_lower is None else internal_lower
+            u[m + nt :] = np.inf if internal_upper is None else internal_upper
         return l, u
 
-    def _dense_problem(self, H2, D, J, E, soft: bool):
-        """The scaled problem as dense arrays (P̃, Ã) for the active-set completion."""
-        P = H2 * self._block_mask
-        m, mN = self.m, self._mN
-        blocks = [] if soft else [np.tile(np.eye(m), (1, self.N)) * D]
+    def _dense_problem(self, H2, D, J, E, level: AllocationStatus):
+        """The scaled problem of a level as dense arrays (P̃, Ã) for the active-set completion."""
+        P = H2 * self._P_mask
+        m, mN, k = self.m, self._mN, self.k
+        blocks = [np.tile(np.eye(m), (1, self.N)) * D] if level == AllocationStatus.EXACT else []
         blocks.append(J[:, self.torque_rows].T * D)
-        if self.k:
+        if k:
             blocks.append(E * D)
-        if soft:
+        A = np.vstack(blocks) if blocks else np.zeros((0, mN))
+        if level != AllocationStatus.EXACT:
             P = P + self._softening_weight * (D[:, None] * self._GtG * D)
-        return P, np.vstack(blocks) if blocks else np.zeros((0, mN))
+        if level == AllocationStatus.INTERNAL_SOFTENED:
+            P = scipy.linalg.block_diag(P, np.eye(k))
+            slack = np.zeros((A.shape[0], k))
+            slack[-k:] = self._slack_scale * np.eye(k)
+            A = np.hstack([A, slack])
+        return P, A
 
     def _complete(self, P, q, A, l, u, y):
         settings = self._settings
         return active_set_solution(P, q, A, l, u, y, eps_abs=settings["eps_abs"], eps_rel=settings["eps_rel"])
+
+    def _run(self, solver, level, H2, D, J, E, q, l, u, info):
+        """Solves one level; (x, y) of the scaled problem, or None."""
+        result = solver.solve(raise_error=False)
+        info.iterations += int(result.info.iter)
+        if level == AllocationStatus.EXACT:
+            info.hard_status = result.info.status
+        elif level == AllocationStatus.SOFTENED:
+            info.soft_status = result.info.status
+        else:
+            info.softer_status = result.info.status
+        solution = None
+        if result.info.status_val == osqp.SolverStatus.OSQP_SOLVED:
+            solution = (result.x, result.y)
+            info.polished = result.info.status_polish == 1
+        elif result.info.status_val in _UNCONVERGED:
+            P, A = self._dense_problem(H2, D, J, E, level)
+            solution = self._complete(P, q, A, l, u, result.y)
+            info.completed = solution is not None
+            if solution is not None:
+                solver.warm_start(x=solution[0], y=solution[1])  # the next tick starts from the solution
+        if solution is not None and math.isfinite(solution[0].sum()) and math.isfinite(solution[1].sum()):
+            return solution
+        return None
 
     def solve(
         self,
@@ -692,34 +834,42 @@ class MinimumEffortQP:
         E: np.ndarray | None = None,
         internal_lower: np.ndarray | None = None,
         internal_upper: np.ndarray | None = None,
+        null_space_torque: np.ndarray | None = None,
         warm_start: tuple[np.ndarray, np.ndarray] | None = None,
         soft_warm_start: tuple[np.ndarray, np.ndarray] | None = None,
+        softer_warm_start: tuple[np.ndarray, np.ndarray] | None = None,
     ) -> tuple[np.ndarray, AllocationStatus, AllocationInfo]:
-        """One allocation. Returns (F (mN), status, info).
+        """One allocation. Returns (F (mN), status, info); Γ = Jᵀ F + info.null_space_scale · Γ_N.
 
         Args:
             J: the stacked Jacobian (mN × n), every effector's frame at O.
             F_plus: F⊕ (m).
             E: the internal wrench matrix (k × mN), when the problem has internal rows.
             internal_lower, internal_upper: s − δ and s + δ (k).
+            null_space_torque: Γ_N (n), torques the joints receive besides Jᵀ F; default 0.
             warm_start: (x, y) to start the hard problem from, y in the units of `info.y`; default
                 OSQP's previous iterate (re-seeded after an infeasible solve, see the class
                 docstring).
-            soft_warm_start: (x, y) to start the soft problem from, if it runs; default the
-                previous soft solution within a softened episode, else F = 0, y = 0.
+            soft_warm_start, softer_warm_start: (x, y) to start levels 1 and 2 from, if they run
+                (x of level 2 is [F; σ]); default the previous solution of that level within its
+                episode, else zero.
         """
         J, E = self._check(J, E)
         F_plus = np.asarray(F_plus, dtype=float)
         if self._hard is None:
             self.setup(J, E)
+        Gamma_N, alpha = self.null_space_within_limits(null_space_torque)
         H2, c, D, A_source = self._sources(J, E)
-        l, u = self._fill_bounds(F_plus, internal_lower, internal_upper)
+        l, u = self._fill_bounds(F_plus, internal_lower, internal_upper, Gamma_N)
+        q = D * (J @ (self._two_weights * Gamma_N)) / c  # 2 J W Γ_N, scaled
+        info = AllocationInfo(F_plus=F_plus, null_space_scale=alpha)
         hard = self._hard
         hard.update(
             Px=self._P.values(H2.ravel()),
             Px_idx=self._P.varying,
             Ax=self._A.values(A_source),
             Ax_idx=self._A.varying,
+            q=q,
             l=l,
             u=u,
         )
@@ -727,70 +877,104 @@ class MinimumEffortQP:
             if self._last_exact is not None:
                 warm_start = self._last_exact
             else:
-                warm_start = (minimum_effort_wrenches(J, self._weights, F_plus), np.zeros(self.num_constraints))
+                warm_start = (
+                    minimum_effort_wrenches(J, self._weights, F_plus, Gamma_N),
+                    np.zeros(self.num_constraints),
+                )
         if warm_start is not None:
             hard.warm_start(x=warm_start[0] / D, y=np.asarray(warm_start[1]) / c)
         self._hard_spoiled = False
-        result = hard.solve(raise_error=False)
-        info = AllocationInfo(iterations=int(result.info.iter), hard_status=result.info.status)
-        solution = None
-        if result.info.status_val == osqp.SolverStatus.OSQP_SOLVED:
-            solution = (result.x, result.y)
-            info.polished = result.info.status_polish == 1
-        elif result.info.status_val in _UNCONVERGED:
-            P, A = self._dense_problem(H2, D, J, E, soft=False)
-            solution = self._complete(P, np.zeros(self._mN), A, l, u, result.y)
-            info.completed = solution is not None
-        if solution is not None and math.isfinite(solution[0].sum()):
+        solution = self._run(hard, AllocationStatus.EXACT, H2, D, J, E, q, l, u, info)
+        if solution is not None:
             F = D * solution[0]
             info.y = c * solution[1]
-            info.F, info.F_plus = F, F_plus
+            info.F = F
             self._last_exact = (F.copy(), info.y.copy())
-            self._soft_fresh = True
-            if info.completed:
-                hard.warm_start(x=solution[0], y=solution[1])  # the next tick starts from the solution
+            self._soft_fresh = self._softer_fresh = True
             return F, AllocationStatus.EXACT, info
         # Infeasible or failed: the hard iterate is no start for the next tick.
         self._hard_spoiled = True
-        if not self.has_soft:
-            return np.full(self._mN, np.nan), AllocationStatus.FAILED, info
-        soft = self._soft
-        q = -self._softening_weight * D * np.tile(F_plus, self.N)
-        soft.update(
-            Px=self._P_soft.values(self._soft_P_source(H2, D)),
-            Px_idx=self._P_soft.varying,
-            Ax=self._A_soft.values(A_source),
-            Ax_idx=self._A_soft.varying,
-            q=q,
-            l=l[self.m :],
-            u=u[self.m :],
-        )
-        if soft_warm_start is None and self._soft_fresh:
-            # First soft tick of an episode: start from F = 0, y = 0 (inside every torque limit),
-            # never from an old episode. (Measured: starting from the last exact split with y = 0
-            # instead made the soft problem hit max_iter on near-infeasible ticks.)
-            soft_warm_start = (np.zeros(self._mN), np.zeros(self.num_constraints - self.m))
-        if soft_warm_start is not None:
-            soft.warm_start(x=soft_warm_start[0] / D, y=np.asarray(soft_warm_start[1]) / c)
-        soft_result = soft.solve(raise_error=False)
-        info.iterations += int(soft_result.info.iter)
-        info.soft_status = soft_result.info.status
-        info.softening_weight = self._softening_weight * c
-        solution = None
-        if soft_result.info.status_val == osqp.SolverStatus.OSQP_SOLVED:
-            solution = (soft_result.x, soft_result.y)
-            info.polished = soft_result.info.status_polish == 1
-        elif soft_result.info.status_val in _UNCONVERGED:
-            P, A = self._dense_problem(H2, D, J, E, soft=True)
-            solution = self._complete(P, q, A, l[self.m :], u[self.m :], soft_result.y)
-            info.completed = solution is not None
-        if solution is not None and math.isfinite(solution[0].sum()):
-            F = D * solution[0]
-            info.y = c * solution[1]
-            info.F, info.F_plus = F, F_plus
-            self._soft_fresh = False
-            if info.completed:
-                soft.warm_start(x=solution[0], y=solution[1])
-            return F, AllocationStatus.SOFTENED, info
-        self._soft_fresh = True
-        return np.full(self._mN, np.nan), AllocationStatus.FAILED, info
+        info.completed = False
+        mN, m = self._mN, self.m
+        l_soft, u_soft = l[m:], u[m:]
+        q_soft = q - self._softening_weight * D * np.tile(F_plus, self.N)
+        soft_P = self._soft_P_source(H2, D)
+        if self.has_soft:
+            soft = self._soft
+            soft.update(
+                Px=self._P_soft.values(soft_P),
+                Px_idx=self._P_soft.varying,
+                Ax=self._A_soft.values(A_source),
+                Ax_idx=self._A_soft.varying,
+                q=q_soft,
+                l=l_soft,
+                u=u_soft,
+            )
+            if soft_warm_start is None and self._soft_fresh:
+                # First soft tick of an episode: start from F = 0, y = 0 (inside every torque limit),
+                # never from an old episode. (Measured: starting from the last exact split with y = 0
+                # instead made the soft problem hit max_iter on near-infeasible ticks.)
+                soft_warm_start = (np.zeros(mN), np.zeros(self.num_constraints - m))
+            if soft_warm_start is not None:
+                soft.warm_start(x=soft_warm_start[0] / D, y=np.asarray(soft_warm_start[1]) / c)
+            info.softening_weight = self._softening_weight * c
+            solution = self._run(soft, AllocationStatus.SOFTENED, H2, D, J, E, q_soft, l_soft, u_soft, info)
+            if solution is not None:
+                F = D * solution[0]
+                info.y = c * solution[1]
+                info.F = F
+                self._soft_fresh = False
+                self._softer_fresh = True
+                return F, AllocationStatus.SOFTENED, info
+            self._soft_fresh = True
+        if self.k:
+            softer = self._softer
+            q_softer = np.concatenate([q_soft, np.zeros(self.k)])
+            softer.update(
+                Px=self._P_softer.values(soft_P),
+                Px_idx=self._P_softer.varying,
+                Ax=self._A_softer.values(A_source),
+                Ax_idx=self._A_softer.varying,
+                q=q_softer,
+                l=l_soft,
+                u=u_soft,
+            )
+            if softer_warm_start is None and self._softer_fresh:
+                softer_warm_start = (np.zeros(mN + self.k), np.zeros(self.num_constraints - m))
+            if softer_warm_start is not None:
+                x0 = np.asarray(softer_warm_start[0], dtype=float)
+                softer.warm_start(
+                    x=np.concatenate([x0[:mN] / D, x0[mN:] / self._slack_scale]),
+                    y=np.asarray(softer_warm_start[1]) / c,
+                )
+            info.softening_weight = self._softening_weight * c
+            solution = self._run(
+                softer, AllocationStatus.INTERNAL_SOFTENED, H2, D, J, E, q_softer, l_soft, u_soft, info
+            )
+            if solution is not None:
+                F = D * solution[0][:mN]
+                info.slack = self._slack_scale * solution[0][mN:]
+                info.y = c * solution[1]
+                info.F = F
+                self._softer_fresh = False
+                return F, AllocationStatus.INTERNAL_SOFTENED, info
+            self._softer_fresh = True
+        # OSQP failed at every level: the closed-form split scaled into the limits.
+        F = self.scaled_into_limits(J, minimum_effort_wrenches(J, self._weights, F_plus, Gamma_N), Gamma_N)
+        info.fallback = True
+        info.F = F
+        info.y = np.zeros(0)
+        return F, (AllocationStatus.INTERNAL_SOFTENED if self.k else AllocationStatus.SOFTENED), info
+
+    def scaled_into_limits(self, J, F, Gamma_N) -> np.ndarray:
+        """α F with the largest α ∈ [0, 1] such that α Jᵀ F + Γ_N keeps every limit (Γ_N within
+        them); zero where F is not finite."""
+        F = np.asarray(F, dtype=float)
+        if not np.all(np.isfinite(F)):
+            return np.zeros(self._mN)
+        Gamma = J.T @ F
+        with np.errstate(divide="ignore", invalid="ignore"):
+            room_up = np.where(Gamma > 0, (self._upper_all - Gamma_N) / Gamma, np.inf)
+            room_down = np.where(Gamma < 0, (self._lower_all - Gamma_N) / Gamma, np.inf)
+        alpha = float(np.clip(min(room_up.min(initial=1.0), room_down.min(initial=1.0), 1.0), 0.0, 1.0))
+        return alpha * F

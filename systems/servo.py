@@ -109,6 +109,7 @@ class OperationalSpaceServo(LeafSystem):
         output_ports:
         - generalized_force
         - operational_force
+        - null_space_force
         - status
 
     Every tick (1/rate seconds) it evaluates the kinematics at the current state (poses, J, J̇v)
@@ -134,6 +135,8 @@ class OperationalSpaceServo(LeafSystem):
             environment at the operational point, [τ; f] in world (N·m, N).
         generalized_force: Γ, n (N, N·m), held between ticks.
         operational_force: F, m.
+        null_space_force: N_T (g − k_vn A v) (n), the part of Γ in the null space (eq. 9, 10), for
+            a system that replaces Jᵀ F (the allocator) to add; zero for a non-redundant arm.
         status: bit 0 torque saturation, bit 1 a non-finite input was met and the last finite
             command held (the plant never receives NaN).
 
@@ -263,6 +266,9 @@ class OperationalSpaceServo(LeafSystem):
         )
         self.DeclareStateOutputPort("generalized_force", torque_index)
         self.DeclareStateOutputPort("operational_force", force_index)
+        null_space_index = self.DeclareDiscreteState(n)
+        self._null_space_index = int(null_space_index)
+        self.DeclareStateOutputPort("null_space_force", null_space_index)
         self.DeclareStateOutputPort("status", status_index)
         self._integral_index = int(self.DeclareDiscreteState(m)) if self._integral_on else None
         self._dynamics_index = None
@@ -298,6 +304,9 @@ class OperationalSpaceServo(LeafSystem):
 
     def get_operational_force_output_port(self):
         return self.GetOutputPort("operational_force")
+
+    def get_null_space_force_output_port(self):
+        return self.GetOutputPort("null_space_force")
 
     def get_status_output_port(self):
         return self.GetOutputPort("status")
@@ -424,10 +433,15 @@ class OperationalSpaceServo(LeafSystem):
             )
         Gamma = J.T @ F  # eq. (3)
         if model.has_null_space:
-            # N_T (g − k_vn A v), eq. (9), (10).
-            Gamma += model.N_T_g - self._config.null_space_damping * (model.N_T_A @ v)
+            Gamma += self.CalcNullSpaceForce(model, v)
         Gamma, saturated = self._saturated(Gamma)
         return Gamma, F, saturated, None, error
+
+    def CalcNullSpaceForce(self, model: OperationalSpaceModel, v: np.ndarray) -> np.ndarray:
+        """N_T (g − k_vn A v), eq. (9), (10): zero for a non-redundant arm."""
+        if not model.has_null_space:
+            return np.zeros(self._n)
+        return model.N_T_g - self._config.null_space_damping * (model.N_T_A @ v)
 
     def _saturated(self, Gamma):
         if self._saturate and (np.abs(Gamma - self._torque_middle) > self._torque_half_range).any():
@@ -455,7 +469,7 @@ class OperationalSpaceServo(LeafSystem):
             F_plus = F_plus + F_load
             Gamma = Gamma + J[:m].T @ F_load
         if model.has_null_space:
-            Gamma += model.N_T_g - self._config.null_space_damping * (model.N_T_A @ v)
+            Gamma += self.CalcNullSpaceForce(model, v)
         Gamma, saturated = self._saturated(Gamma)
         return Gamma, F_plus, saturated, a
 
@@ -480,9 +494,10 @@ class OperationalSpaceServo(LeafSystem):
         integral = None
         if self._integral_on:
             integral = context.get_discrete_state(self._integral_index).get_value()
+        model = self._model_port.Eval(context)
         Gamma, F, saturated, effector_dynamics, error = self._control(
             x=x,
-            model=self._model_port.Eval(context),
+            model=model,
             desired_motion=self._desired_motion_port.Eval(context),
             desired_wrench=desired_wrench,
             measured_wrench=measured_wrench,
@@ -498,6 +513,9 @@ class OperationalSpaceServo(LeafSystem):
                 discrete_state.get_mutable_value(self._integral_index)[:] = self.IntegrateError(
                     integral, error, saturated
                 )
+            null_space = self.CalcNullSpaceForce(model, x[self._nq :])
+            if math.isfinite(null_space.sum()):
+                discrete_state.get_mutable_value(self._null_space_index)[:] = null_space
             status = STATUS_TORQUE_SATURATED if saturated else 0
         else:
             status = STATUS_NON_FINITE_HELD

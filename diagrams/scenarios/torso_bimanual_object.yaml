@@ -32,7 +32,7 @@ servo:
   tasks:
   - kp: [400.0]
     kv: [40.0]
-  null_space_damping: 0.0  # the posture task below damps the null space
+  null_space_damping: 5.0  # eq. (10): damps the null space, with or without the posture task
 # A posture task in the null space (eq. 13 with every joint): it keeps the redundant arms near
 # their initial posture and away from their joint limits while the tool tips move.
 dextrous:
@@ -41,7 +41,7 @@ dextrous:
   k_d: 20.0
   joint_limit_gain: 0.01
   joint_limit_distance: 0.3
-  damping: 5.0
+  damping: 0.0  # the servo's null_space_damping damps the null space
 allocator:
   rate: 1000.0
   internal_setpoint: [10.0, 0.0]
