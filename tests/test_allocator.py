@@ -27,6 +27,7 @@ from diagrams.scenario import RobotConfig
 from systems.allocator import (
     STATUS_EXACT,
     STATUS_HELD,
+    STATUS_INTERNAL_SOFTENED,
     STATUS_SOFTENED,
     AugmentedObjectAllocator,
     AugmentedObjectAllocatorConfig,
@@ -37,6 +38,7 @@ from systems.force_allocation import (
     MinimumEffortQP,
     active_set_solution,
     effort_matrices,
+    effort_matrix,
     effort_weights,
     equal_split_wrenches,
     grasp_map,
@@ -44,6 +46,7 @@ from systems.force_allocation import (
     minimum_effort_wrenches,
     total_effort,
 )
+from systems.joints import joint_effort_limits
 from systems.operational_frames import OperationalFrameConfig, OperationalFrames
 
 PUMA_URDF = "package://opspace_models/puma560/puma560.urdf"
@@ -525,7 +528,7 @@ def closest_within_limits(J, F_plus, lower, upper, N, m, start):
         {"type": "ineq", "fun": lambda F: J.T @ F - lower, "jac": lambda F: J.T},
     ]
     result = scipy.optimize.minimize(
-        lambda F: np.sum((G @ F - F_plus) ** 2),
+        lambda F, F_plus=F_plus: np.sum((G @ F - F_plus) ** 2),
         start,
         jac=lambda F: 2 * G.T @ (G @ F - F_plus),
         constraints=constraints,
@@ -723,3 +726,392 @@ def test_allocator_rejects_bad_configuration(pumas, planar):
         AugmentedObjectAllocator(
             plant=planar.plant, frames=planar.frames, config=AugmentedObjectAllocatorConfig(rate=0)
         )
+
+
+# ---------------------------------------------------------------------------------------------
+# Trees: effectors whose chains share joints (a torso, a wrist), issue 9.
+
+
+class TreeRig:
+    """One tree-structured controller plant whose effector frames all point at one O."""
+
+    def __init__(self, plant, tips, directions):
+        self.plant, self.tips = plant, tips
+        self.context = plant.CreateDefaultContext()
+        self.m, self.N, self.n = len(directions), len(tips), plant.num_velocities()
+        self.directions = list(directions)
+        self.lower, self.upper, _ = joint_effort_limits(plant)
+        self.weights = effort_weights(self.lower, self.upper)
+        self.chains = [chain_velocity_indices(plant, plant.GetFrameByName(tip)) for tip in tips]
+
+    def jacobian(self, q):
+        """The stacked Jacobian of every tip's frame at O = the mean of the tips (mN × n)."""
+        self.plant.SetPositions(self.context, q)
+        poses = [self.plant.GetFrameByName(tip).CalcPoseInWorld(self.context) for tip in self.tips]
+        O = np.mean([X.translation() for X in poses], axis=0)
+        frames = [
+            OperationalFrameConfig(frame=tip, offset=(X.inverse() @ O).tolist(), directions=self.directions)
+            for tip, X in zip(self.tips, poses)
+        ]
+        return OperationalFrames(self.plant, frames).jacobian(self.context)
+
+    def qp(self, *, scale=1.0, **settings):
+        return MinimumEffortQP(
+            effector_joints=self.chains,
+            weights=self.weights,
+            torque_lower=scale * self.lower,
+            torque_upper=scale * self.upper,
+            num_directions=self.m,
+            **settings,
+        )
+
+    def configurations(self, random_positions, count, *, seed):
+        """Random configurations within the limits with every J_i well conditioned (σ_min > 0.05)."""
+        rng = np.random.default_rng(seed)
+        found = []
+        while len(found) < count:
+            q = random_positions(self.plant, rng)
+            J = self.jacobian(q)
+            if min(np.linalg.svd(J[i * self.m : (i + 1) * self.m], compute_uv=False)[-1] for i in range(self.N)) > 0.05:
+                found.append(q)
+        return found
+
+
+@pytest.fixture(scope="module")
+def torso_rig():
+    from diagrams.robot import make_controller_plant
+
+    plant = make_controller_plant(RobotConfig(file="package://opspace_models/tree/torso_bimanual.urdf"))
+    return TreeRig(plant, ["left_tool_tip", "right_tool_tip"], ["wx", "wy", "wz", "vx", "vy", "vz"])
+
+
+@pytest.fixture(scope="module")
+def hand_rig():
+    """The test-only three-finger hand: three fingertips pushing on one point, sharing the 2-DoF wrist."""
+    import pathlib
+
+    from diagrams.robot import make_controller_plant
+
+    urdf = pathlib.Path(__file__).parent / "data" / "trees" / "three_finger_hand.urdf"
+    plant = make_controller_plant(RobotConfig(file=str(urdf)))
+    return TreeRig(plant, ["index_tip", "middle_tip", "thumb_tip"], ["vx", "vy", "vz"])
+
+
+def true_minimum_effort(J, weights, F_plus, N, m, null_space_torque=None):
+    """min ‖Jᵀ F + Γ_N‖²_W over G F = F⊕, parametrized F = F₀ + Z y (Z spans null(G)): one least
+    squares in y, independent of the QP and of the optimality conditions `minimum_effort_wrenches`
+    solves. Returns (F, effort)."""
+    G = grasp_map(N, m)
+    F0 = np.linalg.lstsq(G, F_plus, rcond=None)[0]
+    Z = scipy.linalg.null_space(G)
+    root = np.sqrt(weights)
+    Gamma_N = np.zeros(J.shape[1]) if null_space_torque is None else null_space_torque
+    y = np.linalg.lstsq(root[:, None] * (J.T @ Z), -root * (J.T @ F0 + Gamma_N), rcond=None)[0]
+    F = F0 + Z @ y
+    return F, float(np.sum(weights * (J.T @ F + Gamma_N) ** 2))
+
+
+def block_diagonal_split(J, weights, F_plus, m):
+    """The split that minimizes Σ_i Γ_iᵀ W Γ_i (each effector's torques counted apart): the
+    objective that leaves out the cross terms of shared joints."""
+    H_inv = np.linalg.inv(effort_matrices(J, weights, m))
+    return (H_inv @ np.linalg.solve(H_inv.sum(axis=0), F_plus)).reshape(-1)
+
+
+@pytest.mark.parametrize("rig_name", ["torso_rig", "hand_rig"])
+def test_qp_minimizes_the_effort_of_shared_joints_counted_once(rig_name, request, random_positions):
+    """The effort is that of the torques the joints receive, ‖Σ_i J_iᵀ F_i‖²_W: a shared joint's
+    torque is the sum of the effectors' shares. Against the least-squares minimum over null(G),
+    with no bound active: ratio 1 to 1e-9 (OSQP polished: a direct solve of the same problem).
+    Each effector's effort summed apart (blockdiag H_i) gives up to 1.17× (torso) and 1.30× (hand)
+    more on these 12 configurations each; the test asks for more than 1.05×, to see the cross terms."""
+    rig = request.getfixturevalue(rig_name)
+    qp = rig.qp()
+    rng = np.random.default_rng(21)
+    worst_block_diagonal = 1.0
+    for q in rig.configurations(random_positions, 12, seed=21):
+        J = rig.jacobian(q)
+        F_plus = rng.standard_normal(rig.m) * np.where(np.array(rig.directions) < "w", 1.0, 0.1)
+        reference, minimum = true_minimum_effort(J, rig.weights, F_plus, rig.N, rig.m)
+        # A request whose minimum-effort torques reach 30 % of the limits: no bound active.
+        scale = 0.3 / np.max(np.abs(J.T @ reference) / rig.upper)
+        F_plus, reference, minimum = scale * F_plus, scale * reference, scale**2 * minimum
+        F, status, info = qp.solve(J=J, F_plus=F_plus)
+        assert status == AllocationStatus.EXACT and info.polished
+        np.testing.assert_allclose(grasp_map(rig.N, rig.m) @ F, F_plus, rtol=0, atol=1e-12 * np.abs(F_plus).max())
+        assert total_effort(J, rig.weights, F, rig.m) <= minimum * (1 + 1e-9)
+        assert total_effort(J, rig.weights, F, rig.m) >= minimum * (1 - 1e-9)
+        closed = minimum_effort_wrenches(J, rig.weights, F_plus)
+        np.testing.assert_allclose(total_effort(J, rig.weights, closed, rig.m), minimum, rtol=1e-9)
+        worst_block_diagonal = max(
+            worst_block_diagonal,
+            total_effort(J, rig.weights, block_diagonal_split(J, rig.weights, F_plus, rig.m), rig.m) / minimum,
+        )
+    # The cross terms matter on these trees (so the test would see them left out).
+    assert worst_block_diagonal > 1.05, worst_block_diagonal
+
+
+def test_qp_on_a_tree_with_active_limits_satisfies_kkt(torso_rig, random_positions):
+    """20 % of the torso's limits and requests whose minimum-effort split exceeds them by 3-10 %:
+    KKT of min ½ Fᵀ (2 J W Jᵀ) F with OSQP's multipliers (1e-7: polished), and the
+    equality-constrained minimum on the active set equals F (1e-8)."""
+    rig = torso_rig
+    scale = 0.2
+    lower, upper = scale * rig.lower, scale * rig.upper
+    qp = rig.qp(scale=scale)
+    G = grasp_map(rig.N, rig.m)
+    rng = np.random.default_rng(22)
+    exact_with_active = 0
+    for q, excess in zip(rig.configurations(random_positions, 12, seed=22), [1.03, 1.05, 1.1] * 4):
+        J = rig.jacobian(q)
+        F_plus = rng.standard_normal(rig.m) * np.array([0.1] * 3 + [1.0] * 3)
+        closed = minimum_effort_wrenches(J, rig.weights, F_plus)
+        F_plus = F_plus * excess / np.max(np.abs(J.T @ closed) / upper)
+        F, status, info = qp.solve(J=J, F_plus=F_plus)
+        Gamma = J.T @ F
+        tolerance = osqp_tolerance(F_plus, Gamma)
+        assert np.all(Gamma <= upper + tolerance) and np.all(Gamma >= lower - tolerance)
+        if status != AllocationStatus.EXACT:
+            assert not feasible_within(J, F_plus, 0.99 * lower, 0.99 * upper, rig.N, rig.m)
+            continue
+        P = 2.0 * effort_matrix(J, rig.weights)
+        A = np.vstack([G, J[:, qp.torque_rows].T])
+        l, u = qp.bounds(F_plus)
+        active = check_kkt(P=P, A=A, l=l, u=u, F=F, y=info.y, tolerance=1e-7)
+        assert active[rig.m :].any()
+        exact_with_active += 1
+        pinned = np.concatenate([np.ones(rig.m, bool), active[rig.m :]])
+        A_eq = A[pinned]
+        b_eq = np.where(np.abs(A @ F - u) <= np.abs(A @ F - l), u, l)[pinned]
+        K = np.block([[P, A_eq.T], [A_eq, np.zeros((A_eq.shape[0],) * 2)]])
+        z = np.linalg.lstsq(K, np.concatenate([np.zeros(F.size), b_eq]), rcond=None)[0]
+        np.testing.assert_allclose(F, z[: F.size], rtol=0, atol=1e-8 * np.abs(F).max())
+    assert exact_with_active >= 6
+
+
+def null_space_projector(plant, q, J):
+    """N_T = I − Jᵀ J̄ᵀ from Drake's mass matrix, J̄ = A⁻¹ Jᵀ (J A⁻¹ Jᵀ)⁻¹ (eq. 8, 9)."""
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, q)
+    A_inv = np.linalg.inv(plant.CalcMassMatrix(context))
+    Jbar = A_inv @ J.T @ np.linalg.inv(J @ A_inv @ J.T)
+    return np.eye(J.shape[1]) - J.T @ Jbar.T
+
+
+def test_null_space_torques_count_in_the_effort_and_the_limits(torso_rig, random_positions):
+    """Γ = Jᵀ F + Γ_N with Γ_N = N_T γ (eq. 9, 13): F minimizes ‖Γ‖²_W (the least-squares reference
+    with Γ_N, ratio 1 to 1e-9); under tight limits Γ keeps them; a Γ_N that alone exceeds a limit
+    is scaled (α < 1) until it does not, and stays in the null space (a multiple of N_T γ)."""
+    rig = torso_rig
+    rng = np.random.default_rng(23)
+    for q in rig.configurations(random_positions, 4, seed=23):
+        J = rig.jacobian(q)
+        N_T = null_space_projector(rig.plant, q, J)
+        Gamma_N = N_T @ (0.1 * rig.upper * rng.standard_normal(rig.n))
+        F_plus = rng.standard_normal(rig.m) * np.array([1.0] * 3 + [10.0] * 3)
+        reference, minimum = true_minimum_effort(J, rig.weights, F_plus, rig.N, rig.m, Gamma_N)
+        scale = 0.3 / np.max(np.abs(J.T @ reference + Gamma_N) / rig.upper)
+        if scale < 1:
+            F_plus, Gamma_N = scale * F_plus, scale * Gamma_N
+            reference, minimum = true_minimum_effort(J, rig.weights, F_plus, rig.N, rig.m, Gamma_N)
+        F, status, info = rig.qp().solve(J=J, F_plus=F_plus, null_space_torque=Gamma_N)
+        assert status == AllocationStatus.EXACT and info.null_space_scale == 1.0
+        effort = total_effort(J, rig.weights, F, rig.m, Gamma_N)
+        assert minimum * (1 - 1e-9) <= effort <= minimum * (1 + 1e-9)
+        np.testing.assert_allclose(
+            minimum_effort_wrenches(J, rig.weights, F_plus, Gamma_N), reference, atol=1e-9 * np.abs(reference).max()
+        )
+        # Tight limits (Γ_N within them): every torque the joints receive keeps them.
+        tight = 1.2 * np.max(np.abs(Gamma_N) / rig.upper)
+        F, status, info = rig.qp(scale=tight).solve(J=J, F_plus=F_plus, null_space_torque=Gamma_N)
+        Gamma = J.T @ F + Gamma_N
+        tolerance = osqp_tolerance(F_plus, Gamma)
+        assert status != AllocationStatus.FAILED
+        assert np.all(np.abs(Gamma) <= tight * rig.upper + tolerance)
+        # Γ_N at twice the limits: scaled to α Γ_N with α = 1/2 (its largest ratio exactly at a limit).
+        big = Gamma_N * 2.0 / np.max(np.abs(Gamma_N) / rig.upper)
+        F, status, info = rig.qp().solve(J=J, F_plus=F_plus, null_space_torque=big)
+        assert status != AllocationStatus.FAILED
+        np.testing.assert_allclose(info.null_space_scale, 0.5, rtol=1e-12)
+        Gamma = J.T @ F + info.null_space_scale * big
+        tolerance = osqp_tolerance(F_plus, Gamma)
+        assert np.all(Gamma <= rig.upper + tolerance) and np.all(Gamma >= rig.lower - tolerance)
+
+
+# ---------------------------------------------------------------------------------------------
+# Beyond reach: the effort limits always hold, the internal bands give way after F⊕ (issue 9).
+
+
+def lp_feasible(J, lower, upper, *, E, band_lower, band_upper, F_plus=None):
+    """Whether some F keeps lower ≤ Jᵀ F ≤ upper and the bands on E F (and G F = F⊕, when given):
+    SciPy's LP (HiGHS), independent of OSQP."""
+    N_m = J.shape[0]
+    m = F_plus.size if F_plus is not None else 6
+    result = scipy.optimize.linprog(
+        np.zeros(N_m),
+        A_ub=np.vstack([J.T, -J.T, E, -E]),
+        b_ub=np.concatenate([upper, -lower, band_upper, -band_lower]),
+        A_eq=None if F_plus is None else grasp_map(N_m // m, m),
+        b_eq=F_plus,
+        bounds=[(None, None)] * N_m,
+        method="highs",
+    )
+    return result.status == 0
+
+
+def closest_within(J, lower, upper, E, band_lower, band_upper, objective, start):
+    """SciPy's SLSQP: min objective(F) subject to the torque limits and the bands (a reference)."""
+    constraints = [
+        {"type": "ineq", "fun": lambda F: upper - J.T @ F, "jac": lambda F: -J.T},
+        {"type": "ineq", "fun": lambda F: J.T @ F - lower, "jac": lambda F: J.T},
+    ]
+    if E is not None:
+        constraints += [
+            {"type": "ineq", "fun": lambda F: band_upper - E @ F, "jac": lambda F: -E},
+            {"type": "ineq", "fun": lambda F: E @ F - band_lower, "jac": lambda F: E},
+        ]
+    result = scipy.optimize.minimize(
+        objective, start, constraints=constraints, method="SLSQP", options={"ftol": 1e-14, "maxiter": 2000}
+    )
+    return result.x
+
+
+def band_distance(internal, band_lower, band_upper):
+    return float(np.linalg.norm(np.maximum(internal - band_upper, 0.0) + np.maximum(band_lower - internal, 0.0)))
+
+
+def test_beyond_reach_the_limits_hold_and_the_internal_bands_give_way_after_the_request(pumas):
+    """Lifts from half the two PUMAs' reach to 100× beyond it, with the band 10 ± 5 N squeeze,
+    0 ± 1 N·m twist, and with that band moved to a 3000 N squeeze (beyond what the limits allow,
+    as when the arms' own dynamics a are large: the band is on E (F − a)). Every call gives a
+    finite split within the effort limits; the status is the level the LP says: 0 where F⊕, the
+    limits and the band are feasible together, 1 where the band and the limits are, 3 where not
+    even they are. Level 1 keeps the band and is the closest split (SLSQP, 0.1 %); level 3 leaves
+    the band by no more than 0.1 % beyond the least any split within the limits must."""
+    rig = pumas
+    q = rig.q0
+    J = rig.jacobian(q)
+    grasp, O = rig.geometry(q)
+    E, _ = internal_wrench_matrix(grasp, O, rig.rows)
+    setpoint, delta = np.array([10.0, 0.0]), np.array([5.0, 1.0])
+    G = grasp_map(rig.N, rig.m)
+    base = requests(rig, 1, seed=30)[0]
+    lift = np.zeros(rig.m)
+    lift[-1] = 1.0
+
+    def feasible(load, offset, with_request=True):
+        return lp_feasible(
+            J,
+            rig.lower,
+            rig.upper,
+            E=E,
+            band_lower=setpoint - delta + offset,
+            band_upper=setpoint + delta + offset,
+            F_plus=base + load * lift if with_request else None,
+        )
+
+    # The reach: the largest lift the LP finds feasible, by bisection (1e-6 relative).
+    low, high = 0.0, 1e5
+    while high - low > 1e-6 * high:
+        low, high = ((low + high) / 2, high) if feasible((low + high) / 2, 0.0) else (low, (low + high) / 2)
+    reach = low
+    assert 100.0 < reach < 1e5
+    statuses = set()
+    for offset in (np.zeros(2), np.array([3000.0, 0.0])):
+        qp = rig.qp(num_internal=2)
+        band_lower, band_upper = setpoint - delta + offset, setpoint + delta + offset
+        for factor in (0.5, 0.9, 1.1, 2.0, 10.0, 100.0):
+            F_plus = base + factor * reach * lift
+            F, status, info = qp.solve(J=J, F_plus=F_plus, E=E, internal_lower=band_lower, internal_upper=band_upper)
+            statuses.add(status)
+            Gamma = J.T @ F
+            tolerance = osqp_tolerance(F_plus, Gamma)
+            assert np.all(np.isfinite(F))
+            assert np.all(Gamma <= rig.upper + tolerance) and np.all(Gamma >= rig.lower - tolerance)
+            if feasible(factor * reach, offset):
+                expected = AllocationStatus.EXACT
+            elif feasible(factor * reach, offset, with_request=False):
+                expected = AllocationStatus.SOFTENED
+            else:
+                expected = AllocationStatus.INTERNAL_SOFTENED
+            assert status == expected, (offset, factor, status, info)
+            internal = E @ F
+            if status == AllocationStatus.SOFTENED:
+                assert np.all(internal >= band_lower - tolerance) and np.all(internal <= band_upper + tolerance)
+                closest = closest_within(
+                    J,
+                    rig.lower,
+                    rig.upper,
+                    E,
+                    band_lower,
+                    band_upper,
+                    lambda F, F_plus=F_plus: np.sum((G @ F - F_plus) ** 2),
+                    F * 0.9,
+                )
+                assert np.linalg.norm(G @ F - F_plus) <= np.linalg.norm(G @ closest - F_plus) * 1.001
+            if status == AllocationStatus.INTERNAL_SOFTENED:
+                np.testing.assert_allclose(
+                    np.clip(internal + info.slack, band_lower, band_upper), internal + info.slack, atol=tolerance
+                )
+                least = closest_within(
+                    J,
+                    rig.lower,
+                    rig.upper,
+                    None,
+                    None,
+                    None,
+                    lambda F, lo=band_lower, hi=band_upper: band_distance(E @ F, lo, hi) ** 2,
+                    F,
+                )
+                least_distance = band_distance(E @ least, band_lower, band_upper)
+                assert least_distance > 100.0
+                assert band_distance(internal, band_lower, band_upper) <= least_distance * 1.001
+    assert statuses == {AllocationStatus.EXACT, AllocationStatus.SOFTENED, AllocationStatus.INTERNAL_SOFTENED}
+
+
+def test_allocator_never_holds_a_stale_command_beyond_reach(pumas):
+    """The LeafSystem through growing loads, tick after tick, and the arms' own dynamics a growing
+    until the band on E (F − a) conflicts with the limits: every tick solves its own inputs (its
+    status is the level a fresh MinimumEffortQP gives them, never 2 = held, and its internal
+    output is E (F − a) of this tick's a), Γ = Jᵀ F within the limits, and exact again once the
+    request is back within reach."""
+    rig = pumas
+    config = AugmentedObjectAllocatorConfig(internal_setpoint=[10.0, 0.0], internal_bound=[5.0, 1.0])
+    dut = AugmentedObjectAllocator(plant=rig.plant, frames=rig.frames, config=config)
+    context = dut.CreateDefaultContext()
+    simulator = Simulator(dut, context)
+    q = rig.q0
+    J = rig.jacobian(q)
+    grasp, O = rig.geometry(q)
+    E, _ = internal_wrench_matrix(grasp, O, rig.rows)
+    e = (grasp[1] - grasp[0]) / np.linalg.norm(grasp[1] - grasp[0])
+    base = requests(rig, 1, seed=31)[0]
+    lift = np.zeros(rig.m)
+    lift[-1] = 1.0
+    dut.get_estimated_state_input_port().FixValue(context, state(rig, q))
+    statuses = []
+    for load, squeeze in [
+        (0.0, 0.0),
+        (1e3, 0.0),
+        (1e4, 0.0),
+        (1e5, 0.0),
+        (1e5, 1e3),
+        (1e5, 1e4),
+        (1e3, 1e4),
+        (0.0, 0.0),
+    ]:
+        a = np.concatenate([np.zeros(3), squeeze * e, np.zeros(3), -squeeze * e])
+        dut.get_effector_dynamics_input_port().FixValue(context, a)
+        F_plus = base + load * lift
+        Gamma, F, internal, status = tick(simulator, dut, context, F_plus=F_plus)
+        statuses.append(status)
+        _, expected, _ = rig.qp(num_internal=2).solve(
+            J=J, F_plus=F_plus, E=E, internal_lower=[5.0, -1.0] + E @ a, internal_upper=[15.0, 1.0] + E @ a
+        )
+        assert status == int(expected) and status != STATUS_HELD
+        np.testing.assert_allclose(internal, E @ (F - a), atol=1e-9 * np.abs(E @ a).max(initial=1.0))
+        assert np.all(np.isfinite(Gamma)) and np.all(Gamma <= rig.upper) and np.all(Gamma >= rig.lower)
+        # Γ is Jᵀ F, put exactly within the limits (a change within OSQP's tolerance).
+        np.testing.assert_allclose(Gamma, J.T @ F, atol=osqp_tolerance(F_plus, Gamma))
+    assert STATUS_INTERNAL_SOFTENED in statuses and STATUS_SOFTENED in statuses
+    assert statuses[0] == statuses[-1] == STATUS_EXACT

@@ -5,7 +5,8 @@ import pytest
 
 from diagrams.run import run_scenario
 from diagrams.scenario import KeyPose, load_scenario
-from systems.allocator import STATUS_EXACT, STATUS_SOFTENED
+from systems.allocator import STATUS_EXACT, STATUS_HELD, STATUS_INTERNAL_SOFTENED, STATUS_SOFTENED
+from systems.servo import STATUS_TORQUE_SATURATED
 
 pytestmark = pytest.mark.slow  # each test simulates seconds of a scenario
 
@@ -104,3 +105,60 @@ def test_a_request_beyond_the_arms_is_softened_within_the_limits_and_exact_again
     # Exact again after the last softened tick, and to the end.
     assert softened[-1] < len(status) - 100
     assert np.all(status[softened[-1] + 1 :] == STATUS_EXACT)
+
+
+BOX_SIZE = (0.30, 0.20, 0.15)  # m, models/objects/box.sdf
+
+
+def box_of_mass(folder, mass: float) -> str:
+    """models/objects/box.sdf with another mass (uniform density: I = m/12 (b² + c²) per axis)."""
+    a, b, c = BOX_SIZE
+    inertia = [mass / 12 * (b * b + c * c), mass / 12 * (a * a + c * c), mass / 12 * (a * a + b * b)]
+    path = folder / f"box_{mass:g}kg.sdf"
+    path.write_text(
+        f"""<?xml version="1.0"?>
+<sdf version="1.9"><model name="box"><link name="box"><inertial><mass>{mass}</mass><inertia>
+<ixx>{inertia[0]}</ixx><iyy>{inertia[1]}</iyy><izz>{inertia[2]}</izz><ixy>0</ixy><ixz>0</ixz><iyz>0</iyz>
+</inertia></inertial></link></model></sdf>
+"""
+    )
+    return str(path)
+
+
+def test_status_and_metrics_describe_the_torque_the_plant_receives(tmp_path):
+    """A 20 kg box. With the allocator the torque the plant receives peaks at 37 % of the limits
+    (measured), so no sample is saturated (the servo's own Γ, which the allocator replaces, would
+    be: 100 % of the samples were reported saturated). Without the allocator (each arm its own
+    share, the first the load) the command is beyond the first arm's limits: status bit 0 is set
+    on exactly the samples where the plant receives a torque clamped to a limit."""
+    overrides = ["duration=0.2", f"object.file={box_of_mass(tmp_path, 20.0)}", "logging.period=0.001"]
+    with_qp = run_scenario(load_scenario("dual_puma_object", overrides))
+    assert with_qp.metrics["torque_ratio_max"] < 0.5
+    assert with_qp.metrics["torque_saturated_fraction"] == 0.0
+    assert np.all((with_qp.log["status"] & STATUS_TORQUE_SATURATED) == 0)
+    natural = run_scenario(load_scenario("dual_puma_object", [*overrides, "allocator=null"]))
+    lower, upper = natural.built.servo.torque_limits
+    tau = natural.log["tau"]
+    at_limit = np.any((tau >= upper) | (tau <= lower), axis=1)  # clamped: exactly at the limit
+    saturated = (natural.log["status"] & STATUS_TORQUE_SATURATED) > 0
+    assert saturated.mean() > 0.5
+    np.testing.assert_array_equal(saturated, at_limit)
+    assert natural.metrics["torque_saturated_fraction"] == saturated.mean()
+
+
+@pytest.mark.slow
+def test_a_box_far_beyond_reach_gets_a_fresh_command_within_the_limits_every_tick(tmp_path):
+    """A 300 kg box: far beyond what two PUMAs lift. Every tick the allocator outputs a new split
+    within the effort limits: status 1 (F⊕ softened) or 3 (the squeeze band softened too), never
+    2 (a held, stale split: 1.6 s of them before), and the torque the plant receives never beyond a
+    limit (to the last bit: the allocator puts Γ within them exactly). The box sags (0.76 m in
+    2 s, measured): the arms sit at their limits, which is all they can do."""
+    overrides = ["duration=0.5", f"object.file={box_of_mass(tmp_path, 300.0)}", "logging.period=0.001"]
+    result = run_scenario(load_scenario("dual_puma_object", overrides))
+    status = result.log["allocation_status"]
+    assert not np.any(status == STATUS_HELD)
+    assert np.any(status == STATUS_INTERNAL_SOFTENED) and np.all(status[1:] != STATUS_EXACT)
+    lower, upper = result.built.servo.torque_limits
+    tau = result.log["tau"]
+    assert np.all(tau <= upper) and np.all(tau >= lower)
+    assert result.metrics["effort_limited_fraction"] > 0.9
