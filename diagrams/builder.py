@@ -470,9 +470,11 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         builder.Connect(servo.get_operational_force_output_port(), allocator.get_augmented_force_input_port())
         builder.Connect(servo.get_effector_dynamics_output_port(), allocator.get_effector_dynamics_input_port())
         null_space = plus_dextrous(servo.get_null_space_force_output_port(), "null_space_torques")
+    else:
+        null_space = None
         builder.Connect(null_space, allocator.get_null_space_torque_input_port())
         command = allocator.get_generalized_force_output_port()
-    else:
+    if allocator is None:
         command = plus_dextrous(servo.get_generalized_force_output_port(), "servo_plus_null_space")
     lower, upper = servo.torque_limits
     limits = builder.AddSystem(
@@ -502,6 +504,7 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         ports["effector_wrenches"] = allocator.get_effector_wrenches_output_port()
         ports["internal_wrench"] = allocator.get_internal_wrench_output_port()
         ports["allocation_status"] = allocator.get_status_output_port()
+        ports["allocator_null_space_torque"] = null_space
     visualizer = None
     if meshcat is not None:
         visualizer = AddVisualizer(

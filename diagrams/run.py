@@ -80,7 +80,14 @@ def collect_log(built: BuiltDiagram, scenario: Scenario) -> dict:
                 motion[i, base : base + 9].reshape(3, 3), R_measured[i, 9 * k : 9 * k + 9].reshape(3, 3)
             )
     extra = {}
-    for name in ("null_space_torque", "effector_wrenches", "internal_wrench", "grasp_wrenches", "effector_dynamics"):
+    for name in (
+        "null_space_torque",
+        "effector_wrenches",
+        "internal_wrench",
+        "grasp_wrenches",
+        "effector_dynamics",
+        "allocator_null_space_torque",
+    ):
         if name in data:
             extra[name] = data[name][1]
     if "allocation_status" in data:

@@ -3,13 +3,15 @@
 The report's held-object section plots what these functions compute from a run of a scenario
 with an object and an allocator (`AugmentedObjectAllocator`, systems/allocator.py):
 
-- `compare_allocations`: on every logged tick (state x, F⊕, the effectors' own dynamics a), three
-  splits of F⊕ and their effort Σ_i Γ_iᵀ W Γ_i (Γ_i = J_iᵀ F_i, W = the allocator's joint weights,
-  1/τ_limit², so 1 means one joint at its limit): the allocator's QP (logged), the naive equal split
-  F_i = F⊕/N, and the closed-form weighted pseudo-inverse (the minimum effort without any
-  inequality), all with J and E from `allocator.CalcKinematics` at the logged state; and on which
-  ticks each would leave an effort limit or the internal-wrench band s ± δ (the internal wrenches
-  are those of what the effectors apply to the object, E (F − a), as the allocator bounds them).
+- `compare_allocations`: on every logged tick (state x, F⊕, the effectors' own dynamics a, the
+  null-space torques Γ_N the allocator adds), three splits of F⊕ and the effort ‖Γ‖²_W of the
+  torques the joints receive, Γ = Σ_i J_iᵀ F_i + Γ_N (a shared joint counted once; W = the
+  allocator's joint weights, 1/τ_limit², so 1 means one joint at its limit): the allocator's QP
+  (logged), the naive equal split F_i = F⊕/N, and the closed-form minimum (the minimum effort
+  without any inequality), all with J and E from `allocator.CalcKinematics` at the logged state;
+  and on which ticks each would leave an effort limit or the internal-wrench band s ± δ (the
+  internal wrenches are those of what the effectors apply to the object, E (F − a), as the
+  allocator bounds them).
 - `measured_internal_wrenches`: E W with W the wrenches the tools apply to the object as the grasp
   wrist sensors measure them (`grasp_wrenches`, 6 per grasp, at O in world).
 - `solve_times`: the allocator's QP (a MinimumEffortQP set up as the allocator's) solved again,
@@ -46,6 +48,13 @@ def num_directions(allocator) -> int:
     return int(allocator.operational_frames.rows(0).size)
 
 
+def null_space_torque(log: dict, i: int, n: int) -> np.ndarray:
+    """Γ_N the allocator added on logged tick i (zero in a log without it)."""
+    if "allocator_null_space_torque" in log:
+        return np.asarray(log["allocator_null_space_torque"][i], dtype=float)
+    return np.zeros(n)
+
+
 def compare_allocations(log: dict, allocator, *, tolerance: float = BOUND_TOLERANCE) -> dict:
     """Effort and bound violations of the QP, equal-split and closed-form allocations, per tick.
 
@@ -67,15 +76,16 @@ def compare_allocations(log: dict, allocator, *, tolerance: float = BOUND_TOLERA
         x = np.concatenate([log["q"][i], log["v"][i]])
         J, _, _, E = allocator.CalcKinematics(x)
         F_plus = log["operational_force"][i]
+        Gamma_N = null_space_torque(log, i, J.shape[1])
         splits = {
             "qp": log["effector_wrenches"][i],
             "equal": equal_split_wrenches(F_plus, N),
-            "closed": minimum_effort_wrenches(J, weights, F_plus),
+            "closed": minimum_effort_wrenches(J, weights, F_plus, Gamma_N),
         }
         a = log["effector_dynamics"][i]
         for key, F in splits.items():
-            effort[key][i] = total_effort(J, weights, F, m)
-            Gamma = J.T @ F
+            effort[key][i] = total_effort(J, weights, F, m, Gamma_N)
+            Gamma = J.T @ F + Gamma_N
             torque_violation[key][i] = bool(np.any(Gamma > upper + tolerance) or np.any(Gamma < lower - tolerance))
             internal[key][i] = E @ (F - a)
     internal_violation = None
@@ -151,29 +161,41 @@ def solve_times(log: dict, allocator, config) -> dict:
         else:
             offset = E @ log["effector_dynamics"][i]
             lower, upper = bounds[0] + offset, bounds[1] + offset
-        ticks.append((J, E, log["operational_force"][i], lower, upper, log["effector_wrenches"][i]))
+        ticks.append(
+            (
+                J,
+                E,
+                log["operational_force"][i],
+                lower,
+                upper,
+                null_space_torque(log, i, J.shape[1]),
+                log["effector_wrenches"][i],
+            )
+        )
     qp_us, closed_us, differences, statuses = [], [], [], []
     if ticks:  # the first solve sets OSQP up: not timed
-        J, E, F_plus, lower, upper, _ = ticks[0]
-        qp.solve(J=J, F_plus=F_plus, E=E, internal_lower=lower, internal_upper=upper)
+        J, E, F_plus, lower, upper, Gamma_N, _ = ticks[0]
+        qp.solve(J=J, F_plus=F_plus, E=E, internal_lower=lower, internal_upper=upper, null_space_torque=Gamma_N)
     clock = time.perf_counter_ns
     enabled = gc.isenabled()
     gc.disable()
     try:
-        for k, (J, E, F_plus, lower, upper, F_logged) in enumerate(ticks):
+        for k, (J, E, F_plus, lower, upper, Gamma_N, F_logged) in enumerate(ticks):
+            arguments = dict(J=J, F_plus=F_plus, E=E, internal_lower=lower, internal_upper=upper)
+            arguments["null_space_torque"] = Gamma_N
             if k % 2:
                 start = clock()
-                minimum_effort_wrenches(J, weights, F_plus)
+                minimum_effort_wrenches(J, weights, F_plus, Gamma_N)
                 middle = clock()
-                F, status, _ = qp.solve(J=J, F_plus=F_plus, E=E, internal_lower=lower, internal_upper=upper)
+                F, status, _ = qp.solve(**arguments)
                 end = clock()
                 closed_us.append((middle - start) * 1e-3)
                 qp_us.append((end - middle) * 1e-3)
             else:
                 start = clock()
-                F, status, _ = qp.solve(J=J, F_plus=F_plus, E=E, internal_lower=lower, internal_upper=upper)
+                F, status, _ = qp.solve(**arguments)
                 middle = clock()
-                minimum_effort_wrenches(J, weights, F_plus)
+                minimum_effort_wrenches(J, weights, F_plus, Gamma_N)
                 end = clock()
                 qp_us.append((middle - start) * 1e-3)
                 closed_us.append((end - middle) * 1e-3)

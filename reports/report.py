@@ -124,7 +124,7 @@ METRIC_UNITS = {
     "position_error_max": ("m", 1e3, "mm", "largest position error norm (motion directions)"),
     "rotation_error_max": ("rad", 1e3, "mrad", "largest orientation error angle |log(R_d R^T)|"),
     "torque_ratio_max": ("1", 100.0, "%", "largest |tau| / effort limit over joints and time"),
-    "torque_saturated_fraction": ("1", 100.0, "%", "fraction of samples with the servo command clamped"),
+    "torque_saturated_fraction": ("1", 100.0, "%", "fraction of samples commanding beyond an effort limit (clamped)"),
     "effort_limited_fraction": ("1", 100.0, "%", "fraction of samples with an applied torque at its effort limit"),
     "non_finite_held_samples": ("samples", 1.0, "samples", "samples where a non-finite input held the command"),
     "wall_time": ("s", 1.0, "s", "wall-clock time of the simulation"),
@@ -1223,11 +1223,13 @@ def held_object_intro_page(number: int, names: list[str], skipped: list[str]) ->
         "spends on its own motion and F_L what the object needs. Any split Σ F_i = F⊕ moves the object alike; "
         'the paper chooses it "based on the minimization of the total joint actuator efforts".\n\n'
         "The allocation. The AugmentedObjectAllocator (systems/allocator.py) solves, every servo tick, "
-        "minimize Σ Γ_iᵀ W Γ_i with Γ_i = J_iᵀ F_i, W = diag(1/τ_limit²) (so that 1 is one joint at its effort "
-        "limit), subject to Σ F_i = F⊕, every joint's effort limit, and s − δ ≤ E (F − a) ≤ s + δ: E maps the "
-        "wrenches the effectors apply to the object, F_i − a_i, to its internal wrenches (per consecutive grasp "
-        "pair, the squeeze ½ (f_i − f_j)·e along the grasp line e, in N, and for spatial grasps the twist about "
-        "it, in N·m), held within the band s ± δ of the scenario's allocator section. A QP (OSQP, warm-started).\n\n"
+        "minimize ‖Γ‖²_W, the effort of the torques the joints receive, Γ = Σ_i J_iᵀ F_i + Γ_N (a joint that "
+        "several effectors share counted once; Γ_N the null-space torques of eq. 9, 10, 13), W = diag(1/τ_limit²) "
+        "(so that 1 is one joint at its effort limit), subject to Σ F_i = F⊕, every joint's effort limit, and "
+        "s − δ ≤ E (F − a) ≤ s + δ: E maps the wrenches the effectors apply to the object, F_i − a_i, to its "
+        "internal wrenches (per consecutive grasp pair, the squeeze ½ (f_i − f_j)·e along the grasp line e, in "
+        "N, and for spatial grasps the twist about it, in N·m), held within the band s ± δ of the scenario's "
+        "allocator section. A QP (OSQP, warm-started).\n\n"
         "The pages. For each scenario: the object's pose error (its point O through the first grasp); each arm's "
         "|τ|/τ_limit per joint; the internal wrenches, commanded (the allocator's E (F − a), logged) and measured "
         "(E W with W the wrench each tool applies to the object at O, from its wrist sensor's weld reaction, "
@@ -1392,7 +1394,8 @@ def held_object_effort_page(number: int, run: ScenarioRun, comparison: dict) -> 
     statistics = allocation_statistics(comparison)
     figure = new_page(
         f"{number}  {run.label}: effort of three allocations of the same F⊕",
-        subtitle="Σ_i Γ_iᵀ W Γ_i = Σ (Γ/τ_limit)² on the logged states and F⊕ (1: one joint at its limit)",
+        subtitle="‖Γ‖²_W = Σ (Γ/τ_limit)², Γ = Σ_i J_iᵀ F_i + Γ_N, on the logged states and F⊕ "
+        "(1: one joint at its limit)",
     )
     left = MARGIN_LEFT + 0.1
     width = MARGIN_RIGHT - left
@@ -1521,6 +1524,7 @@ def held_object_numbers(run: ScenarioRun, measured) -> list[list[str]]:
         [
             "allocation_status",
             f"exact {int(np.sum(status == 0))}, softened {int(np.sum(status == 1))}, "
+            f"internal band softened too {int(np.sum(status == 3))}, "
             f"held {int(np.sum(status == 2))} of {status.size} samples",
         ]
     ]

@@ -24,7 +24,7 @@ class AugmentedObjectAllocatorConfig:
 
     Attributes:
         rate: update rate, Hz (the object servo's, normally); the output is held between ticks.
-        joint_weights: the diagonal of W in the effort Σ Γ_iᵀ W Γ_i, one per generalized velocity
+        joint_weights: the diagonal of W in the effort ‖Γ‖²_W, one per generalized velocity
             of the controller plant; empty: 1/τ_limit² where a joint's effort limit is finite, else 1.
         internal_setpoint: s, the internal wrenches' set-point (k values, N for squeezes, N·m for
             twists, in the order of `AugmentedObjectAllocator.internal_labels`); empty: zeros.

@@ -5,16 +5,20 @@ point is O. The object-level servo computes the augmented operational force F⊕
 [τ; f] at O in world that the N effectors together must exert on the object. This module splits it
 into one wrench F_i per effector, "based on the minimization of the total joint actuator efforts":
 
-    minimize   Σ_i Γ_iᵀ W Γ_i = Σ_i F_iᵀ H_i F_i,    Γ_i = J_iᵀ F_i,   H_i = J_i W J_iᵀ
+    minimize   ‖Γ‖²_W = Fᵀ H F,    Γ = Jᵀ F = Σ_i J_iᵀ F_i,   H = J W Jᵀ
     subject to G F = Σ_i F_i = F⊕                                  (G = [I … I])
 
-with J_i the m×n Jacobian of effector i's operational frame at O (rows of the stacked Jacobian,
-zero outside arm i's joints, Drake's [ω; v] order in world) and W a diagonal joint weight
-(W = diag(1/τ_limit²) makes the effort dimensionless: 1 means one joint at its limit). Every F_i is
-already a wrench at O in world, so the grasp map is the sum. Its closed form is the weighted
-pseudo-inverse F = H⁻¹Gᵀ(G H⁻¹ Gᵀ)⁻¹ F⊕, i.e. F_i = H_i⁻¹ (Σ_j H_j⁻¹)⁻¹ F⊕
-(`minimum_effort_wrenches`). `MinimumEffortQP` adds the limits as a QP solved by OSQP: joint torque
-limits and bounds on the internal wrenches.
+with J_i the m×n Jacobian of effector i's operational frame at O (rows of the stacked Jacobian J,
+zero outside effector i's chain of joints, Drake's [ω; v] order in world) and W a diagonal joint
+weight (W = diag(1/τ_limit²) makes the effort dimensionless: 1 means one joint at its limit). Γ is
+what the joints receive: a joint that several effectors share (the torso of a tree) gets the sum of
+their shares, and its effort is counted once, on that sum, so H has the cross blocks J_i W J_jᵀ of
+effectors that share joints (for separate arms H = blockdiag(J_i W J_iᵀ) and the effort is
+Σ_i Γ_iᵀ W Γ_i). Every F_i is already a wrench at O in world, so the grasp map is the sum. Its
+closed form is the weighted pseudo-inverse F = H⁻¹Gᵀ(G H⁻¹ Gᵀ)⁻¹ F⊕ (`minimum_effort_wrenches`,
+which also takes torques Γ_N the joints receive besides Jᵀ F, the null-space torques).
+`MinimumEffortQP` adds the limits as a QP solved by OSQP: joint torque limits and bounds on the
+internal wrenches.
 
 Internal wrenches (virtual-linkage style). For a pair of grasp points p_i, p_j (unit vector
 e = (p_j − p_i)/|p_j − p_i|) the squeeze s_ij = ½ (f_i − f_j)·e is positive when the effectors push
@@ -108,11 +112,10 @@ def minimum_effort_wrenches(
 
     Minimizes the effort of the torques the joints receive, ‖Jᵀ F + Γ_N‖²_W, subject to
     G F = F⊕ (Γ_N: torques added to Jᵀ F, e.g. the null-space torques; default 0). With
-    H = J W Jᵀ positive definite and Γ_N = 0 it is the weighted pseudo-inverse
-    F = H⁻¹Gᵀ(G H⁻¹ Gᵀ)⁻¹ F⊕; in general the optimality conditions
-    [2H Gᵀ; G 0] [F; λ] = [−2 J W Γ_N; F⊕] are solved, by least squares (the minimum-norm
-    minimizer) where H is singular (more operational directions than the joints can produce
-    independently).
+    H = J W Jᵀ positive definite (Cholesky) it is F = H⁻¹ (Gᵀ ν − J W Γ_N), ν from
+    G H⁻¹ Gᵀ ν = F⊕ + G H⁻¹ J W Γ_N: for Γ_N = 0 the weighted pseudo-inverse H⁻¹Gᵀ(G H⁻¹ Gᵀ)⁻¹ F⊕.
+    Where H is singular (more operational directions than the joints can produce independently),
+    the minimum-norm solution of the optimality conditions [2H Gᵀ; G 0] [F; λ] = [−2 J W Γ_N; F⊕].
     """
     F_plus = np.asarray(F_plus, dtype=float)
     J = np.asarray(J, dtype=float)
@@ -121,20 +124,29 @@ def minimum_effort_wrenches(
     N = mN // m
     H = effort_matrix(J, weights)
     G = grasp_map(N, m)
+    linear = None if null_space_torque is None else (J * weights) @ np.asarray(null_space_torque, dtype=float)
+    try:
+        # H = L Lᵀ: F = H⁻¹ (Gᵀ ν − J W Γ_N) with G H⁻¹ Gᵀ ν = F⊕ + G H⁻¹ J W Γ_N.
+        L = np.linalg.cholesky(H)
+        H_inv_Gt = scipy.linalg.cho_solve((L, True), G.T)
+        rhs = F_plus.copy()
+        H_inv_linear = None
+        if linear is not None:
+            H_inv_linear = scipy.linalg.cho_solve((L, True), linear)
+            rhs += G @ H_inv_linear
+        F = H_inv_Gt @ np.linalg.solve(G @ H_inv_Gt, rhs)
+        if H_inv_linear is not None:
+            F -= H_inv_linear
+        if np.all(np.isfinite(F)):
+            return F
+    except np.linalg.LinAlgError:
+        pass
+    # A singular H: the minimum-norm solution of the optimality conditions.
     K = np.zeros((mN + m, mN + m))
     K[:mN, :mN] = 2.0 * H
     K[:mN, mN:] = G.T
     K[mN:, :mN] = G
-    rhs = np.concatenate([np.zeros(mN), F_plus])
-    if null_space_torque is not None:
-        rhs[:mN] = -2.0 * (J * weights) @ np.asarray(null_space_torque, dtype=float)
-    try:
-        F = np.linalg.solve(K, rhs)[:mN]
-        # A singular H makes K singular or nearly so: accept the direct solve only if it solves K.
-        if np.all(np.isfinite(F)) and np.linalg.cond(K) < 1e12:
-            return F
-    except np.linalg.LinAlgError:
-        pass
+    rhs = np.concatenate([np.zeros(mN) if linear is None else -2.0 * linear, F_plus])
     return np.linalg.lstsq(K, rhs, rcond=None)[0][:mN]
 
 

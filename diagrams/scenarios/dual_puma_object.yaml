@@ -44,7 +44,8 @@ trajectories:
   - {time: 1.5, xyz: [0.75, 0.15, 0.70], rpy: [0.25, 0.0, 0.0]}
   - {time: 3.0, xyz: [0.75, -0.15, 0.52], rpy: [-0.2, 0.15, 0.2]}
   - {time: 4.5, xyz: [0.75, 0.0, 0.60], rpy: [0.0, 0.0, 0.0]}
-# The minimum-effort split of F⊕ between the two arms (a QP, OSQP): effort Σ Γ_iᵀ W Γ_i with
+# The minimum-effort split of F⊕ between the two arms (a QP, OSQP): effort ‖Γ‖²_W (for two separate
+# arms Σ Γ_iᵀ W Γ_i) with
 # W = diag(1/τ_limit²), every joint's effort limit, and the squeeze between the tool tips kept within
 # 10 ± 5 N (compression) and the twist about the grasp line within 0 ± 1 N·m (the least effort
 # sits on the band's lower edge).
