@@ -112,7 +112,7 @@ def minimum_effort_wrenches(
 
     Minimizes the effort of the torques the joints receive, ‖Jᵀ F + Γ_N‖²_W, subject to
     G F = F⊕ (Γ_N: torques added to Jᵀ F, e.g. the null-space torques; default 0). With
-    H = J W Jᵀ positive definite (Cholesky) it is F = H⁻¹ (Gᵀ ν − J W Γ_N), ν from
+    H = J W Jᵀ positive definite it is F = H⁻¹ (Gᵀ ν − J W Γ_N), ν from
     G H⁻¹ Gᵀ ν = F⊕ + G H⁻¹ J W Γ_N: for Γ_N = 0 the weighted pseudo-inverse H⁻¹Gᵀ(G H⁻¹ Gᵀ)⁻¹ F⊕.
     Where H is singular (more operational directions than the joints can produce independently),
     the minimum-norm solution of the optimality conditions [2H Gᵀ; G 0] [F; λ] = [−2 J W Γ_N; F⊕].
@@ -126,17 +126,14 @@ def minimum_effort_wrenches(
     G = grasp_map(N, m)
     linear = None if null_space_torque is None else (J * weights) @ np.asarray(null_space_torque, dtype=float)
     try:
-        # H = L Lᵀ: F = H⁻¹ (Gᵀ ν − J W Γ_N) with G H⁻¹ Gᵀ ν = F⊕ + G H⁻¹ J W Γ_N.
-        L = np.linalg.cholesky(H)
-        H_inv_Gt = scipy.linalg.cho_solve((L, True), G.T)
-        rhs = F_plus.copy()
-        H_inv_linear = None
-        if linear is not None:
-            H_inv_linear = scipy.linalg.cho_solve((L, True), linear)
-            rhs += G @ H_inv_linear
+        # F = H⁻¹ (Gᵀ ν − J W Γ_N) with G H⁻¹ Gᵀ ν = F⊕ + G H⁻¹ J W Γ_N: one solve with H.
+        right = G.T if linear is None else np.column_stack([G.T, linear])
+        solved = np.linalg.solve(H, right)
+        H_inv_Gt = solved[:, :m]
+        rhs = F_plus if linear is None else F_plus + G @ solved[:, m]
         F = H_inv_Gt @ np.linalg.solve(G @ H_inv_Gt, rhs)
-        if H_inv_linear is not None:
-            F -= H_inv_linear
+        if linear is not None:
+            F -= solved[:, m]
         if np.all(np.isfinite(F)):
             return F
     except np.linalg.LinAlgError:
