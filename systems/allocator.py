@@ -45,9 +45,9 @@ class AugmentedObjectAllocatorConfig:
         eps_prim_inf: OSQP's tolerance of the primal infeasibility certificate. 1e-3 halves the
             iterations OSQP takes to certify infeasibility near the boundary (measured), at the
             price of softening some barely feasible requests.
-        max_iter: OSQP's iteration limit for each of the two problems. Near the boundary of
-            feasibility OSQP needs up to a few thousand iterations (about 2 ms) to converge or to
-            certify infeasibility. When it stops at the limit, the active set its multipliers name
+        max_iter: OSQP's iteration limit for each problem (exact, softened, bands softened too).
+            Near the boundary of feasibility OSQP needs up to a few thousand iterations (about
+            2 ms) to converge or to certify infeasibility. When it stops at the limit, the active set its multipliers name
             is tried and accepted only if it satisfies the KKT conditions (see
             `MinimumEffortQP`); a lower limit bounds the cost of a tick at the price of softening
             more barely feasible requests.
