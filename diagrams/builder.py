@@ -470,11 +470,9 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         builder.Connect(servo.get_operational_force_output_port(), allocator.get_augmented_force_input_port())
         builder.Connect(servo.get_effector_dynamics_output_port(), allocator.get_effector_dynamics_input_port())
         null_space = plus_dextrous(servo.get_null_space_force_output_port(), "null_space_torques")
-    else:
-        null_space = None
         builder.Connect(null_space, allocator.get_null_space_torque_input_port())
         command = allocator.get_generalized_force_output_port()
-    if allocator is None:
+    else:
         command = plus_dextrous(servo.get_generalized_force_output_port(), "servo_plus_null_space")
     lower, upper = servo.torque_limits
     limits = builder.AddSystem(
