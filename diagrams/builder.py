@@ -95,16 +95,19 @@ class _EffortLimits(LeafSystem):
         - status
 
     Whichever systems compose Γ (the servo alone, the servo plus the dextrous null-space torques,
-    or the allocator), the command is limited here, once, and `status` describes the torque the
-    plant receives: bit 0 when the command was beyond an effort limit on that sample (and was
-    clamped there, when `clamp`; the plant clamps it otherwise), the controller's other bits as
-    they are (bit 1: a non-finite input held). Stateless: both outputs follow their inputs.
+    or the allocator), the command is limited here, and `status` describes the torque the plant
+    receives: bit 0 when the command was beyond an effort limit on that sample (and was clamped
+    here, when `clamp`; the plant clamps it otherwise), or, when `controller_drives` (the servo's
+    Γ is part of the command), when the servo clamped its own share; the controller's other bits
+    as they are (bit 1: a non-finite input held). With an allocator the servo's Γ is not the
+    plant's and its bit 0 is not passed on. Stateless: both outputs follow their inputs.
     """
 
-    def __init__(self, *, lower: np.ndarray, upper: np.ndarray, clamp: bool):
+    def __init__(self, *, lower: np.ndarray, upper: np.ndarray, clamp: bool, controller_drives: bool):
         super().__init__()
         n = len(lower)
         self._lower, self._upper, self._clamp = np.asarray(lower, float), np.asarray(upper, float), bool(clamp)
+        self._keep = ~0 if controller_drives else ~STATUS_TORQUE_SATURATED
         self._force_port = self.DeclareVectorInputPort(name="generalized_force", size=n)
         self._status_port = self.DeclareVectorInputPort(name="controller_status", size=1)
         self.DeclareVectorOutputPort("generalized_force", BasicVector(n), self._calc_force)
@@ -117,7 +120,7 @@ class _EffortLimits(LeafSystem):
     def _calc_status(self, context, output):
         Gamma = self._force_port.Eval(context)
         beyond = bool(np.any(Gamma > self._upper) or np.any(Gamma < self._lower))
-        status = int(self._status_port.Eval(context)[0]) & ~STATUS_TORQUE_SATURATED
+        status = int(self._status_port.Eval(context)[0]) & self._keep
         output.SetAtIndex(0, float(status | (STATUS_TORQUE_SATURATED if beyond else 0)))
 
 
@@ -343,13 +346,11 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         DynamicParameterEstimator(plant=controller_plant, frames=frames, config=scenario.estimator)
     )
     estimator.set_name("estimator")
-    # The effort limits apply once, to the Γ the plant receives (`_EffortLimits`), not to the
-    # servo's share of it.
     servo = builder.AddSystem(
         OperationalSpaceServo(
             plant=controller_plant,
             frames=frames,
-            config=dataclasses.replace(scenario.servo, saturate_torques=False),
+            config=scenario.servo,
             augmented_object=augmented,
             load_inertia=load_inertia(scenario, object_body) if augmented else None,
         )
@@ -476,7 +477,12 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         command = plus_dextrous(servo.get_generalized_force_output_port(), "servo_plus_null_space")
     lower, upper = servo.torque_limits
     limits = builder.AddSystem(
-        _EffortLimits(lower=lower, upper=upper, clamp=scenario.servo.saturate_torques and np.isfinite(upper).any())
+        _EffortLimits(
+            lower=lower,
+            upper=upper,
+            clamp=scenario.servo.saturate_torques and bool(np.isfinite(upper).any()),
+            controller_drives=allocator is None,
+        )
     )
     limits.set_name("effort_limits")
     builder.Connect(command, limits.get_input_port(0))

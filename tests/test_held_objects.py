@@ -164,25 +164,28 @@ def test_a_box_far_beyond_reach_gets_a_fresh_command_within_the_limits_every_tic
     assert result.metrics["effort_limited_fraction"] > 0.9
 
 
-def test_effort_limits_stage_clamps_once_and_reports_the_applied_torque():
-    """The diagram's last stage: a command beyond a limit is clamped to it and sets bit 0; within
-    the limits it passes unchanged with bit 0 clear whatever the controller's bit 0 said (the
-    servo's own share is not what the plant receives); the controller's bit 1 passes through.
-    With clamp=False the command passes as it is, bit 0 still saying it is beyond a limit."""
+def test_effort_limits_stage_reports_the_torque_the_plant_receives():
+    """The diagram's last stage: a command beyond a limit is clamped to it and sets bit 0; the
+    servo's bit 0 (it clamped its own share) is passed on where the servo's Γ is the command, not
+    where the allocator's replaces it; bit 1 (a non-finite input held) passes through. With
+    clamp=False the command passes as it is, bit 0 still saying it is beyond a limit."""
     from diagrams.builder import _EffortLimits
 
     lower, upper = np.array([-10.0, -5.0, -np.inf]), np.array([10.0, 5.0, np.inf])
     for clamp in (True, False):
-        dut = _EffortLimits(lower=lower, upper=upper, clamp=clamp)
-        context = dut.CreateDefaultContext()
-        for command, controller, expected_bits in (
-            ([12.0, -1.0, 1e6], 0, STATUS_TORQUE_SATURATED),
-            ([3.0, -5.0, -1e6], STATUS_TORQUE_SATURATED, 0),
-            ([3.0, -6.0, 0.0], 2, 2 | STATUS_TORQUE_SATURATED),
-            ([3.0, 2.0, 0.0], 2 | STATUS_TORQUE_SATURATED, 2),
-        ):
-            dut.get_input_port(0).FixValue(context, command)
-            dut.get_input_port(1).FixValue(context, [float(controller)])
-            applied = dut.get_output_port(0).Eval(context)
-            np.testing.assert_array_equal(applied, np.clip(command, lower, upper) if clamp else command)
-            assert int(dut.get_output_port(1).Eval(context)[0]) == expected_bits
+        for controller_drives in (True, False):
+            dut = _EffortLimits(lower=lower, upper=upper, clamp=clamp, controller_drives=controller_drives)
+            context = dut.CreateDefaultContext()
+            servo_bit = STATUS_TORQUE_SATURATED if controller_drives else 0
+            for command, controller, expected_bits in (
+                ([12.0, -1.0, 1e6], 0, STATUS_TORQUE_SATURATED),
+                ([3.0, -5.0, -1e6], STATUS_TORQUE_SATURATED, servo_bit),
+                ([3.0, -6.0, 0.0], 2, 2 | STATUS_TORQUE_SATURATED),
+                ([3.0, 2.0, 0.0], 2 | STATUS_TORQUE_SATURATED, 2 | servo_bit),
+                ([3.0, 2.0, 0.0], 0, 0),
+            ):
+                dut.get_input_port(0).FixValue(context, command)
+                dut.get_input_port(1).FixValue(context, [float(controller)])
+                applied = dut.get_output_port(0).Eval(context)
+                np.testing.assert_array_equal(applied, np.clip(command, lower, upper) if clamp else command)
+                assert int(dut.get_output_port(1).Eval(context)[0]) == expected_bits
