@@ -137,6 +137,7 @@ def describe_log(log: dict, *, plant, frame_names, frame_rows, effector_names, e
         "v": (v_names, [_VELOCITY_UNIT[k] for k in v_kinds]),
         "tau": (v_names, [_EFFORT_UNIT[k] for k in v_kinds]),
         "null_space_torque": (v_names, [_EFFORT_UNIT[k] for k in v_kinds]),
+        "allocator_null_space_torque": (v_names, [_EFFORT_UNIT[k] for k in v_kinds]),
         "operational_force": per_frame(frame_names, frame_rows, wrench),
         "p_desired": per_frame(frame_names, [range(3)] * len(frame_names), lambda i: (_XYZ[i], "m")),
         "p_measured": per_frame(frame_names, [range(3)] * len(frame_names), lambda i: (_XYZ[i], "m")),
