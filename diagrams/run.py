@@ -86,6 +86,7 @@ def collect_log(built: BuiltDiagram, scenario: Scenario) -> dict:
         "internal_wrench",
         "grasp_wrenches",
         "effector_dynamics",
+        "allocator_null_space_torque",
     ):
         if name in data:
             extra[name] = data[name][1]
