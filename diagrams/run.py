@@ -19,7 +19,13 @@ from diagrams.builder import BuiltDiagram, build_diagram
 from diagrams.scenario import Scenario, save_scenario
 from diagrams.visualization import MakeMeshcat, replay_html
 from systems.operational_space import rotation_error
-from systems.servo import DESIRED_MOTION_SIZE, STATUS_NON_FINITE_HELD, STATUS_TORQUE_SATURATED
+from systems.servo import (
+    DESIRED_MOTION_SIZE,
+    STATUS_CONTACT_LOST,
+    STATUS_NON_FINITE_HELD,
+    STATUS_SINGULARITY_BOUNDED,
+    STATUS_TORQUE_SATURATED,
+)
 
 
 @dataclasses.dataclass
@@ -183,6 +189,7 @@ def compute_metrics(log: dict, built: BuiltDiagram, scenario: Scenario, wall_tim
         "torque_saturated_fraction": float(np.mean((status & STATUS_TORQUE_SATURATED) > 0)),
         "effort_limited_fraction": float(np.mean(np.any(torque_ratio >= 1.0 - 1e-9, axis=1))),
         "non_finite_held_samples": int(np.sum((status & STATUS_NON_FINITE_HELD) > 0)),
+        "singularity_bounded_fraction": float(np.mean((status & STATUS_SINGULARITY_BOUNDED) > 0)),
         "wall_time": float(wall_time),
         "real_time_factor": float(scenario.duration / wall_time) if wall_time > 0 else float("inf"),
         "duration": float(scenario.duration),
@@ -210,7 +217,37 @@ def compute_metrics(log: dict, built: BuiltDiagram, scenario: Scenario, wall_tim
         metrics["force_error_max_after_settling"] = float(norm[mask].max()) if mask.any() else float("nan")
         metrics["force_setpoint"] = float(setpoint.max()) if mask.any() else 0.0
         metrics["force_hold_start"] = float(hold)
+        metrics |= force_direction_metrics(log, built)
     return metrics
+
+
+def force_direction_metrics(log: dict, built: BuiltDiagram) -> dict:
+    """The force-controlled translations' largest speed (m/s) and measured force (N), and the
+    fraction of samples the servo reported contact lost (its speed guard clipped a push)."""
+    servo, plant = built.servo, built.controller_plant
+    frames = servo.operational_frames
+    _, Omega_bar_all = servo.specification()
+    context = plant.CreateDefaultContext()
+    nq = plant.num_positions()
+    speed = np.zeros(len(log["time"]))
+    force = np.zeros(len(log["time"]))
+    for k in range(servo.task_frame_count):
+        rows, s = frames.rows(k), frames.slices[k]
+        translational = rows >= 3
+        Omega_bar = Omega_bar_all[s, s][np.ix_(translational, translational)]
+        if not np.any(Omega_bar):
+            continue
+        F_m = log["force_measured"][:, 6 * k : 6 * k + 6][:, rows[translational]]
+        force = np.maximum(force, np.linalg.norm(F_m @ Omega_bar.T, axis=1))
+        for i, (q, v) in enumerate(zip(log["q"], log["v"])):
+            plant.SetPositions(context, q[:nq])
+            V = frames.full_jacobian(context, k)[rows[translational]] @ v
+            speed[i] = max(speed[i], float(np.linalg.norm(Omega_bar @ V)))
+    return {
+        "force_direction_speed_max": float(speed.max()),
+        "force_measured_max": float(force.max()),
+        "contact_lost_fraction": float(np.mean((log["status"] & STATUS_CONTACT_LOST) > 0)),
+    }
 
 
 def _force_hold_start(scenario: Scenario) -> float:

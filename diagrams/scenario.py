@@ -279,6 +279,7 @@ class Scenario:
 _BUILTIN_ORDER = (
     "puma_free_motion",
     "puma_surface_force",
+    "puma_surface_drop",
     "iiwa_redundant",
     "macro_micro_planar",
     "macro_micro_spatial",

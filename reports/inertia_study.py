@@ -241,7 +241,16 @@ def theorem1_study(
     }
 
 
-def within_bounds(study: dict, *, rtol: float = 1e-9) -> np.ndarray:
-    """Per sample and k: lower_bound (1 − rtol) ≤ ratio ≤ 1 + rtol (rtol: rounding; see the tests)."""
+WITHIN_BOUNDS_RTOL = 1e-11
+
+
+def within_bounds(study: dict, *, rtol: float = WITHIN_BOUNDS_RTOL) -> np.ndarray:
+    """Per sample and k: lower_bound (1 − rtol) ≤ ratio ≤ 1 + rtol.
+
+    rtol is for rounding. The eigenvalues are those of Λ⁻¹ and Λ_μ⁻¹ themselves (no explicit
+    inverse, which would cost about κ(Λ⁻¹)·ε, 1e-9 on a heavy gantry carrying an arm where
+    κ(Λ_μ⁻¹) ≈ 1e7); measured, the ratios then keep to the bounds within 1e-13 on the built-in
+    models and on that gantry (tests/test_theorem1.py), so 1e-11 leaves a factor of 100.
+    """
     ratios, lower = study["ratios"], study["lower_bounds"]
     return (ratios <= 1.0 + rtol) & (ratios >= lower * (1.0 - rtol))

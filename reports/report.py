@@ -51,7 +51,13 @@ from reports.held_object_study import (
     measured_internal_wrenches,
     solve_times,
 )
-from reports.inertia_study import MACRO_MICRO_MODELS, MIN_SINGULAR_VALUE, theorem1_study, within_bounds
+from reports.inertia_study import (
+    MACRO_MICRO_MODELS,
+    MIN_SINGULAR_VALUE,
+    WITHIN_BOUNDS_RTOL,
+    theorem1_study,
+    within_bounds,
+)
 from reports.pages import (
     BODY_BOTTOM,
     BODY_SIZE,
@@ -69,6 +75,16 @@ from reports.pages import (
     stamp_footer,
     table_page,
     wrap,
+)
+from reports.singularity_study import (
+    CONTACT_LOSS_COLUMNS,
+    SINGULARITY_TABLE_COLUMNS,
+    available_arms,
+    contact_loss_rows,
+    load_studies,
+    save_studies,
+    singularity_study,
+    singularity_table_rows,
 )
 from reports.tree_study import (
     TreeModel,
@@ -127,6 +143,10 @@ METRIC_UNITS = {
     "torque_saturated_fraction": ("1", 100.0, "%", "fraction of samples with the servo command clamped"),
     "effort_limited_fraction": ("1", 100.0, "%", "fraction of samples with an applied torque at its effort limit"),
     "non_finite_held_samples": ("samples", 1.0, "samples", "samples where a non-finite input held the command"),
+    "singularity_bounded_fraction": ("1", 100.0, "%", "fraction of samples with the singularity bound acting"),
+    "force_direction_speed_max": ("m/s", 1e3, "mm/s", "largest tip speed along the force-controlled translations"),
+    "force_measured_max": ("N", 1.0, "N", "largest measured force along the force-controlled translations"),
+    "contact_lost_fraction": ("1", 100.0, "%", "fraction of samples with contact lost (the speed guard acting)"),
     "wall_time": ("s", 1.0, "s", "wall-clock time of the simulation"),
     "real_time_factor": ("1", 1.0, "x", "simulated time / wall time"),
     "duration": ("s", 1.0, "s", "simulated time"),
@@ -183,6 +203,8 @@ class ReportContext:
             operation counts, each effector's tracking).
         robustness_study: include the robustness section (model errors, unknown payloads, noise).
         robustness_draws: the number of seeded model-error draws per scenario in that section.
+        singularity_study: include the section on the singularity bound over random
+            configurations and the force loop's speed guard when contact is lost.
         progress: print progress lines on stderr.
     """
 
@@ -195,6 +217,7 @@ class ReportContext:
     tree_study: bool = True
     robustness_study: bool = True
     robustness_draws: int = 20
+    singularity_study: bool = True
     progress: bool = False
     _runs: dict = dataclasses.field(default_factory=dict, repr=False)
 
@@ -945,8 +968,9 @@ def theorem1_table_page(number: int, studies: dict[str, dict], out_dir: pathlib.
         wrap(
             "η = λ_max(W S⁻¹ Wᵀ) and its bound σ_max(W)²/λ_min(S) over the samples, 1/kg (1/(kg·m²) in rotation); "
             "redrawn: configurations rejected as near-singular (σ_min(J_μ) < "
-            f"{MIN_SINGULAR_VALUE:g}); within bounds: the share of samples with (1 − 1e-9)/(1 + η λ_k(Λ_μ)) ≤ "
-            "λ_k(Λ)/λ_k(Λ_μ) ≤ 1 + 1e-9 for every k (a rounding tolerance; Theorem 1 demands 100 %)."
+            f"{MIN_SINGULAR_VALUE:g}); within bounds: the share of samples with (1 − {WITHIN_BOUNDS_RTOL:g})/"
+            f"(1 + η λ_k(Λ_μ)) ≤ λ_k(Λ)/λ_k(Λ_μ) ≤ 1 + {WITHIN_BOUNDS_RTOL:g} for every k (a rounding tolerance, "
+            "the eigenvalues taken from Λ⁻¹ and Λ_μ⁻¹ directly; Theorem 1 demands 100 %)."
         ),
     )
     rows = [theorem1_summary_row(name, s) for name, s in statistics.items()]
@@ -1978,6 +2002,97 @@ def tree_sections(context: ReportContext) -> list[Section]:
 
 
 # --------------------------------------------------------------------------------------------
+# Singularities and contact loss (reports/singularity_study.py computes the table).
+
+SINGULARITY_TITLE = "Singularities and contact loss"
+SINGULARITY_DIR = "singularity"
+SINGULARITY_SAMPLES = 2000
+# (label, scenario, overrides) of the contact-loss table; each needs its scenario in the report.
+CONTACT_LOSS_RUNS = (
+    ("puma_surface_force", "puma_surface_force", ()),
+    (
+        "table 5 cm lower",
+        "puma_surface_force",
+        ("duration=1.0", "directives[1].add_weld.X_PC.translation=[0.6,-0.15,0.35]"),
+    ),
+    (
+        "table removed, 40 N",
+        "puma_surface_force",
+        ("duration=0.9", "directives=[]", "forces[0].setpoints[1].wrench=[0,0,0,0,0,-40.0]"),
+    ),
+    ("puma_surface_drop", "puma_surface_drop", ()),
+    ("puma_surface_drop, no guard", "puma_surface_drop", ("servo.force_speed_limit=.inf",)),
+)
+
+
+def singularity_pages(context: ReportContext, number: int) -> Iterable[Figure]:
+    folder = context.out_dir / SINGULARITY_DIR
+    context.say(f"singularity study: {SINGULARITY_SAMPLES} configurations per arm -> {folder}")
+    arms = available_arms()
+    save_studies(
+        {
+            name: singularity_study(robot=robot, frame=frame, samples=SINGULARITY_SAMPLES, seed=0)
+            for name, (robot, frame) in arms.items()
+        },
+        folder,
+    )
+    yield table_page(
+        f"{number}  The singularity bound over random configurations",
+        SINGULARITY_TABLE_COLUMNS,
+        singularity_table_rows(load_studies(folder)),
+        subtitle=f"{folder}/singularity_<k>.npz",
+        intro=wrap(
+            "The estimator scales the rotational rows of J by the arm's characteristic length L (the length of its "
+            "kinematic chain to the operational point), so that Λ_s⁻¹ = D J A⁻¹ Jᵀ D is in 1/kg in every direction, and "
+            "bounds Λ_s's eigenvalues (effective masses) by M_max = moving mass / 0.02². Λ is exact wherever no effective "
+            "mass exceeds M_max; within that neighbourhood of a singularity it is clipped, continuously. Configurations "
+            "are uniform within the joint limits (±π where a joint has none); 'previous bound': every eigenvalue of the "
+            "unscaled Λ (kg and kg·m² mixed) below 500. Changes are relative, in the scaled single-unit norm, over the "
+            "configurations where the bound acts: there the exact Λ has an effective mass far above M_max, which the "
+            "bound removes, so the change is large by design, and confined to those few configurations."
+        ),
+    )
+    names = context.scenario_names
+    if "puma_surface_drop" not in names:
+        return
+    rows = []
+    for label, name, overrides in CONTACT_LOSS_RUNS:
+        if name not in names:
+            continue
+        subdir = f"{SINGULARITY_DIR}/{label.replace(' ', '_').replace(',', '')}" if overrides else None
+        run = context.run(name, overrides, subdir=subdir, label=label)
+        rows.append((label, run.metrics, run.scenario.servo.force_speed_limit))
+    yield table_page(
+        f"{number}  Contact lost under force control",
+        CONTACT_LOSS_COLUMNS,
+        contact_loss_rows(rows),
+        subtitle=f"{context.out_dir}/<scenario>/metrics.json, {context.out_dir / SINGULARITY_DIR}/<variant>/metrics.json",
+        intro=wrap(
+            "The force loop of puma_surface_force (10 N along z) when the surface is not where it expects it: the table "
+            "5 cm lower, the table removed with a 40 N set-point, and puma_surface_drop, where the tip slides over the "
+            "edge of its table onto one 5 cm lower. Where contact is lost (measured force below half the set-point) "
+            "and the force loop would drive the tip faster than servo.force_speed_limit, the force-controlled "
+            "translation is velocity controlled at that limit (status bit 3, 'contact lost'), so the tip follows the "
+            "missing surface at no more than the limit and meets it with an impact bounded by that speed. 'no guard': "
+            "the limit set to infinity, as before the guard existed."
+        ),
+    )
+
+
+@register_section_builder
+def singularity_sections(context: ReportContext) -> list[Section]:
+    if not context.singularity_study:
+        return []
+    return [
+        Section(
+            title=SINGULARITY_TITLE,
+            pages=singularity_pages,
+            summary="where the singularity bound acts on random configurations; the force loop's speed guard",
+        )
+    ]
+
+
+# --------------------------------------------------------------------------------------------
 # Title page and the writer.
 
 
@@ -2108,6 +2223,7 @@ def build_report(
     tree_study: bool = True,
     robustness_study: bool = True,
     robustness_draws: int = 20,
+    singularity_study: bool = True,
     overrides: Sequence[str] = (),
 ) -> pathlib.Path:
     """Runs the report's scenarios and writes `out_dir/opspace_report.pdf`; returns its path.
@@ -2134,6 +2250,9 @@ def build_report(
             model-error draws on puma_free_motion and dual_puma_object, unknown payloads with and
             without integral action, sensor noise on puma_surface_force (those that are covered).
         robustness_draws: model-error draws per scenario in that section.
+        singularity_study: include the section on the singularity bound (where it acts over random
+            configurations of the PUMA, the UR5, the iiwa) and on contact lost under force control
+            (puma_surface_force's variants and puma_surface_drop, when covered).
         overrides: `--set`-style overrides applied to every run, e.g. ["duration=0.5"].
 
     Raises:
@@ -2157,6 +2276,7 @@ def build_report(
         tree_study=tree_study,
         robustness_study=robustness_study,
         robustness_draws=robustness_draws,
+        singularity_study=singularity_study,
         progress=progress,
     )
     sections = [section for builder in SECTIONS for section in builder(context)]

@@ -14,20 +14,68 @@ from systems.operational_space import OperationalSpaceModel, operational_space_m
 class DynamicParameterEstimatorConfig:
     """Settings of the dynamic-parameter evaluation level.
 
+    The singularity bound (`systems.operational_space`): rotational rows of J are scaled by a
+    characteristic length L, so that the scaled Λ_s is an effective mass in kg in every direction;
+    Λ is exact wherever no effective mass of Λ_s exceeds M_max, and within that neighbourhood of a
+    singularity Λ_s is bounded by M_max, continuously. By default M_max = m / δ² with m the moving
+    mass of the model and δ = `singularity_distance`: the effective mass of a direction that a
+    singularity removes grows like m / d² with d the dimensionless distance to it, so the bound acts
+    within roughly d < δ (measured: on 1.6 % of uniformly random PUMA 560 configurations and 3.4 %
+    of UR5 ones for δ = 0.02, see reports/singularity_study.py).
+
     Attributes:
         rate: update rate, Hz. The model is held constant between updates.
-        max_effective_inertia: bound on every eigenvalue of Λ (kg, or kg·m² for rotations); the
-            singularity threshold ε = 1/max_effective_inertia of `bounded_inverse`.
+        max_effective_inertia: M_max, kg; 0 (default) derives it as m / singularity_distance².
+        singularity_distance: δ, dimensionless, when max_effective_inertia is 0.
+        characteristic_length: L, m; 0 (default) derives it from the model as the length of the
+            kinematic chain to the operational point (`OperationalFrames.chain_length`).
     """
 
     rate: float = 100.0
-    max_effective_inertia: float = 500.0
+    max_effective_inertia: float = 0.0
+    singularity_distance: float = 0.02
+    characteristic_length: float = 0.0
 
     def validate(self) -> None:
         if not (np.isfinite(self.rate) and self.rate > 0):
             raise ValueError(f"estimator.rate={self.rate!r} must be a positive number of Hz")
-        if not (np.isfinite(self.max_effective_inertia) and self.max_effective_inertia > 0):
-            raise ValueError(f"estimator.max_effective_inertia={self.max_effective_inertia!r} must be positive")
+        if not (np.isfinite(self.max_effective_inertia) and self.max_effective_inertia >= 0):
+            raise ValueError(
+                f"estimator.max_effective_inertia={self.max_effective_inertia!r} must be positive kg (0: derived)"
+            )
+        if not (np.isfinite(self.singularity_distance) and self.singularity_distance > 0):
+            raise ValueError(f"estimator.singularity_distance={self.singularity_distance!r} must be positive")
+        if not (np.isfinite(self.characteristic_length) and self.characteristic_length >= 0):
+            raise ValueError(
+                f"estimator.characteristic_length={self.characteristic_length!r} must be positive metres (0: derived)"
+            )
+
+
+def moving_mass(plant) -> float:
+    """The total mass of the bodies of `plant` that are not welded to the world, kg."""
+    from pydrake.multibody.tree import BodyIndex
+
+    welded = {body.index() for body in plant.GetBodiesWeldedTo(plant.world_body())}
+    return float(
+        sum(
+            plant.get_body(BodyIndex(i)).default_mass()
+            for i in range(plant.num_bodies())
+            if BodyIndex(i) not in welded
+        )
+    )
+
+
+def singularity_bound(plant, frames: OperationalFrames, config: DynamicParameterEstimatorConfig) -> tuple[float, float]:
+    """(M_max in kg, L in m) of the singularity bound, as configured or derived from the model."""
+    length = config.characteristic_length or frames.chain_length()
+    if not length > 0:
+        raise ValueError(
+            "estimator.characteristic_length=0: the model has no length to derive it from; set it (m)"
+        )
+    mass = config.max_effective_inertia or moving_mass(plant) / config.singularity_distance**2
+    if not (np.isfinite(mass) and mass > 0):
+        raise ValueError(f"estimator.max_effective_inertia={config.max_effective_inertia!r}: set it (kg)")
+    return float(mass), float(length)
 
 
 class DynamicParameterEstimator(LeafSystem):
@@ -59,6 +107,9 @@ class DynamicParameterEstimator(LeafSystem):
         plant: a finalized MultibodyPlant of the robot alone (the controller's model).
         frames: the operational frames, stacked in this order.
         config: rate and singularity bound.
+
+    Raises:
+        ValueError: a bad setting, named as in the scenario (`estimator.X`).
     """
 
     def __init__(self, *, plant, frames: list[OperationalFrameConfig], config: DynamicParameterEstimatorConfig):
@@ -68,7 +119,9 @@ class DynamicParameterEstimator(LeafSystem):
         self._plant_context = plant.CreateDefaultContext()
         self._frames = OperationalFrames(plant, frames)
         self._config = dataclasses.replace(config)
-        self._epsilon = 1.0 / config.max_effective_inertia
+        self._max_effective_inertia, self._length = singularity_bound(plant, self._frames, config)
+        self._epsilon = 1.0 / self._max_effective_inertia
+        self._row_scale = np.where(self._frames.rotational_rows(), self._length, 1.0)
         self._num_positions = plant.num_positions()
         nx = plant.num_multibody_states()
         self._state_port = self.DeclareVectorInputPort(name="estimated_state", size=nx)
@@ -87,6 +140,16 @@ class DynamicParameterEstimator(LeafSystem):
         return self._plant
 
     @property
+    def max_effective_inertia(self) -> float:
+        """M_max of the singularity bound, kg (as configured or derived)."""
+        return self._max_effective_inertia
+
+    @property
+    def characteristic_length(self) -> float:
+        """L, m, by which rotational rows are scaled before the bound (as configured or derived)."""
+        return self._length
+
+    @property
     def config(self) -> DynamicParameterEstimatorConfig:
         return dataclasses.replace(self._config)
 
@@ -102,7 +165,9 @@ class DynamicParameterEstimator(LeafSystem):
         A = self._plant.CalcMassMatrix(context)
         J = self._frames.jacobian(context)
         g = -self._plant.CalcGravityGeneralizedForces(context)
-        return operational_space_model(time=time, q=x[: self._num_positions], A=A, J=J, g=g, epsilon=self._epsilon)
+        return operational_space_model(
+            time=time, q=x[: self._num_positions], A=A, J=J, g=g, epsilon=self._epsilon, row_scale=self._row_scale
+        )
 
     def _update(self, context, state):
         x = self._state_port.Eval(context)

@@ -126,6 +126,40 @@ class OperationalFrames:
         """The spatial rows (into [ω; v]) kept for frame k."""
         return self._rows[k]
 
+    def rotational_rows(self) -> np.ndarray:
+        """Per stacked operational row: True for a rotational ([ω]) row, False for a translational one."""
+        return np.concatenate([rows < 3 for rows in self._rows])
+
+    def chain_length(self) -> float:
+        """The characteristic length L of the arm, m: the longest kinematic chain from the world to an
+        operational point, summed over its links (the distance, fixed in each body, from where a
+        joint enters the body to where the next one leaves it, or to the operational point), plus
+        the travel of its prismatic joints. An upper bound on the reach; it scales with the model's
+        lengths (a model drawn in mm gives 1000 × the value in m).
+        """
+        plant = self._plant
+        joint_of_child = {}
+        for index in plant.GetJointIndices():
+            joint = plant.get_joint(index)
+            joint_of_child[joint.child_body().index()] = joint
+        world = plant.world_body().index()
+        lengths = []
+        for frame, offset in zip(self._frames, self._offsets):
+            X_BF = frame.GetFixedPoseInBodyFrame()
+            point = X_BF.translation() + X_BF.rotation().matrix() @ offset  # O in its body B
+            body = frame.body().index()
+            length = 0.0
+            while body != world and body in joint_of_child:
+                joint = joint_of_child[body]
+                length += float(np.linalg.norm(point - joint.frame_on_child().GetFixedPoseInBodyFrame().translation()))
+                if joint.type_name() == "prismatic":
+                    travel = np.abs(np.concatenate([joint.position_lower_limits(), joint.position_upper_limits()]))
+                    length += float(travel[np.isfinite(travel)].max(initial=0.0))
+                point = joint.frame_on_parent().GetFixedPoseInBodyFrame().translation()
+                body = joint.parent_body().index()
+            lengths.append(length)
+        return max(lengths)
+
     def pose(self, context, k: int) -> tuple[np.ndarray, np.ndarray]:
         """(R_WO, p_WO) of operational frame k for the positions in `context`."""
         X_WF = self._frames[k].CalcPoseInWorld(context).GetAsMatrix4()

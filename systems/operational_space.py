@@ -10,17 +10,23 @@ so the paper's gravity vector is g(q) = -τ_g(q). Operational velocities are sta
 velocities in Drake's order, rotational part first: ẋ = [ω_WE; v_WE] expressed in the world frame,
 restricted to the task's chosen directions (rows of J).
 
-Singularities. Λ⁻¹ = J A⁻¹ Jᵀ loses rank at a kinematic singularity. `bounded_inverse` inverts it
-through its eigen-decomposition Λ⁻¹ = U diag(σ) Uᵀ with
+Singularities. Λ⁻¹ = J A⁻¹ Jᵀ loses rank at a kinematic singularity, and its rows mix units:
+1/kg for forces, 1/(kg·m²) for moments. Before any threshold is applied, every rotational row of J
+is multiplied by a characteristic length L of the arm (`row_scale`), so that the scaled
+Λ_s⁻¹ = D J A⁻¹ Jᵀ D (D = diag(L for [ω] rows, 1 for [v] rows)) is in 1/kg throughout: a rotation
+by θ counts as a displacement L θ. `bounded_inverse` inverts Λ_s⁻¹ through its eigen-decomposition
+Λ_s⁻¹ = U diag(σ) Uᵀ with
 
     f(σ) = 1/σ          for σ ≥ ε
     f(σ) = σ/ε²         for σ < ε          (damped least squares with variable damping
                                             λ² = ε² - σ², which joins 1/σ continuously at ε)
 
-so that every eigenvalue of Λ stays at most 1/ε: ε = 1/max_effective_inertia, an inertia bound in
-kg (translation) or kg·m² (rotation) that a user states in the estimator's configuration. Away
-from singularities (every σ ≥ ε) the result is the exact inverse; at an exactly singular
-configuration the outputs are finite, and the singular direction gets no inertia, hence no force.
+and Λ = D Λ_s D. ε = 1/M_max, with M_max an effective mass in kg: the result is exact wherever no
+direction of the scaled operational space has an effective mass above M_max (every σ ≥ ε), and
+only within that neighbourhood of a singularity is any eigenvalue of Λ_s clipped (to at most
+M_max); at an exactly singular configuration the outputs are finite, and the singular direction
+gets no inertia, hence no force. The same physics in other length units (lengths × s, inertias ×
+s², L × s) gives the same Λ_s, so the bound acts at the same configurations.
 """
 
 from __future__ import annotations
@@ -57,7 +63,8 @@ def bounded_inverse(matrix: np.ndarray, epsilon: float) -> np.ndarray:
     """Inverse of a symmetric positive semi-definite matrix whose eigenvalues are bounded by 1/ε.
 
     See the module docstring: exact where every eigenvalue is at least ε, a continuous damped
-    inverse below. Finite for any finite input, including a singular one.
+    inverse below. Finite for any finite input, including a singular one. ε has the units of the
+    matrix's eigenvalues: pass a matrix in one unit (the scaled Λ_s⁻¹, 1/kg), not a mixed one.
     """
     return _bounded_inverse_and_min_eigenvalue(matrix, epsilon)[0]
 
@@ -131,8 +138,10 @@ class OperationalSpaceModel:
         N_T_A: N_T A, for the dissipative null-space torque −N_T A k_vn v of eq. (10), n×n.
         has_null_space: whether N_T is non-zero: n > m (redundancy) or the singularity bound is
             active; when False the servo skips the null-space terms (they vanish).
-        min_singular_value: smallest eigenvalue of Λ⁻¹ (a distance to singularity, 1/kg).
-        bounded: True where the singularity bound of `bounded_inverse` was active.
+        min_singular_value: smallest eigenvalue of the scaled Λ_s⁻¹ (1/kg): the inverse of the
+            largest effective mass, a distance to singularity.
+        bounded: True where the singularity bound of `bounded_inverse` was active (an effective
+            mass above 1/ε); then N_T ≠ 0 even without redundancy.
     """
 
     time: float
@@ -187,11 +196,27 @@ class OperationalSpaceModel:
 
 
 def operational_space_model(
-    *, time: float, q: np.ndarray, A: np.ndarray, J: np.ndarray, g: np.ndarray, epsilon: float
+    *,
+    time: float,
+    q: np.ndarray,
+    A: np.ndarray,
+    J: np.ndarray,
+    g: np.ndarray,
+    epsilon: float,
+    row_scale: np.ndarray | None = None,
 ) -> OperationalSpaceModel:
-    """Evaluates every low-rate term of the operational-space model from A, J and g."""
+    """Evaluates every low-rate term of the operational-space model from A, J and g.
+
+    Args:
+        epsilon: the singularity threshold ε on the eigenvalues of the scaled Λ_s⁻¹, 1/kg.
+        row_scale: D's diagonal, one factor per row of J (the characteristic length L, m, for
+            rotational rows, 1 for translational ones), so that D J A⁻¹ Jᵀ D is in 1/kg; None: 1.
+    """
     A_inv = inverse_mass_matrix(A)
-    Lambda, sigma_min = _bounded_inverse_and_min_eigenvalue(J @ A_inv @ J.T, epsilon)  # eq. (7)
+    D = np.ones(J.shape[0]) if row_scale is None else np.asarray(row_scale, dtype=float)
+    J_scaled = D[:, None] * J
+    Lambda_scaled, sigma_min = _bounded_inverse_and_min_eigenvalue(J_scaled @ A_inv @ J_scaled.T, epsilon)
+    Lambda = D[:, None] * Lambda_scaled * D[None, :]  # eq. (7), Λ = D Λ_s D
     Jbar = dynamically_consistent_inverse(J, A_inv, Lambda)  # eq. (8)
     N_T = null_space_projector(J, Jbar)  # eq. (9)
     p = operational_gravity(Jbar, g)
@@ -371,10 +396,14 @@ def reduced_effective_inertia(A: np.ndarray, J: np.ndarray, micro: np.ndarray) -
     S = A[np.ix_(macro, macro)] - A_mM.T @ np.linalg.solve(A_mm, A_mM)
     W = J_macro - J_micro @ np.linalg.solve(A_mm, A_mM)
     eta = float(np.linalg.eigvalsh(W @ np.linalg.solve(S, W.T)).max())
-    Lambda = np.linalg.inv(0.5 * (Lambda_inv + Lambda_inv.T))
-    Lambda_micro = np.linalg.inv(0.5 * (Lambda_micro_inv + Lambda_micro_inv.T))
-    eigenvalues = np.sort(np.linalg.eigvalsh(Lambda))[::-1]
-    eigenvalues_micro = np.sort(np.linalg.eigvalsh(Lambda_micro))[::-1]
+    Lambda_inv = 0.5 * (Lambda_inv + Lambda_inv.T)
+    Lambda_micro_inv = 0.5 * (Lambda_micro_inv + Lambda_micro_inv.T)
+    Lambda = np.linalg.inv(Lambda_inv)
+    Lambda_micro = np.linalg.inv(Lambda_micro_inv)
+    # λ_k(Λ) = 1/σ_k(Λ⁻¹), taken from Λ⁻¹ itself (ascending σ: largest λ first): an explicit
+    # inverse first would add an error of about κ(Λ⁻¹)·ε to every eigenvalue.
+    eigenvalues = 1.0 / np.linalg.eigvalsh(Lambda_inv)
+    eigenvalues_micro = 1.0 / np.linalg.eigvalsh(Lambda_micro_inv)
     return ReducedEffectiveInertia(
         Lambda=Lambda,
         Lambda_micro=Lambda_micro,

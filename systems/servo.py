@@ -31,6 +31,8 @@ DESIRED_ACCELERATION = slice(18, 24)
 # Bits of the `status` output.
 STATUS_TORQUE_SATURATED = 1
 STATUS_NON_FINITE_HELD = 2
+STATUS_SINGULARITY_BOUNDED = 4  # the estimator's model had the singularity bound acting
+STATUS_CONTACT_LOST = 8  # the force loop pushed toward a surface faster than force_speed_limit allows
 
 
 @dataclasses.dataclass
@@ -73,12 +75,21 @@ class OperationalSpaceServoConfig:
         null_space_damping: k_vn of the dissipative null-space torque −k_vn A v (eq. 10), 1/s.
         saturate_torques: clamp Γ to the controller model's effort limits (the plant would
             otherwise clamp silently); the `status` output reports when it happens.
+        force_speed_limit: v_max, the guard of the translational force-controlled directions, m/s.
+            Along each such task-frame axis e, where contact is lost (the measured force is less
+            than half the set-point) and the net force of the force loop beyond the surface's
+            reaction could drive the tip faster than v_max against the loop's damping k_vf, the
+            axis is velocity controlled at v_max instead: a surface that is not where the
+            set-point expects it, or that drops away, is approached at no more than v_max and met
+            with an impact bounded by that speed; the `status` output reports contact lost. In
+            contact the force loop is unchanged. inf disables the guard.
     """
 
     rate: float = 1000.0
     tasks: list[TaskGainsConfig] = dataclasses.field(default_factory=lambda: [TaskGainsConfig()])
     null_space_damping: float = 10.0
     saturate_torques: bool = True
+    force_speed_limit: float = 0.1
 
 
 def _gain_matrix(values, name: str, R_WT: np.ndarray, rows: np.ndarray) -> np.ndarray:
@@ -118,9 +129,12 @@ class OperationalSpaceServo(LeafSystem):
         F*_m = ẍ_d + K_p e + K_v (ẋ_d − ẋ) [+ K_i ∫e dt]  motion, e = [log(R_d Rᵀ); p_d − p]
         F*_f = −K_vf ẋ                                   damping in the force directions
         F    = Λ̂ (Ω F*_m + Ω̄ F*_f) + Ω̄ [F_d + K_f (F_d − F_s)] + μ̂ + p̂      eq. (4), (6)
-        Γ    = Jᵀ F + N_T (g − k_vn A v)                                     eq. (3), (9), (10)
+        Γ    = Jᵀ F + N_T (g + b − k_vn A v)                                 eq. (3), (9), (10)
 
-    with μ̂ = J̄ᵀ b − Λ̂ J̇v. For a non-redundant arm N_T = 0 and Γ = Jᵀ F. Eq. (6) is written here
+    with μ̂ = J̄ᵀ b − Λ̂ J̇v, so that Jᵀ(J̄ᵀ b + p̂) + N_T (b + g) = b + g: gravity and the
+    Coriolis/centrifugal torques are compensated in every direction, including those the
+    singularity bound leaves to N_T. For a non-redundant arm away from singularities N_T = 0 and
+    Γ = Jᵀ F. Eq. (6) is written here
     in the expanded form of the paper's ref. [7] (Khatib 1987): Ω and Ω̄ select the accelerations
     F*, which Λ̂ then turns into forces, and the compensation μ̂ + p̂ acts in every direction, so
     that the arm's weight does not load the force loop. Fig. 2 evaluates the
@@ -135,7 +149,8 @@ class OperationalSpaceServo(LeafSystem):
         generalized_force: Γ, n (N, N·m), held between ticks.
         operational_force: F, m.
         status: bit 0 torque saturation, bit 1 a non-finite input was met and the last finite
-            command held (the plant never receives NaN).
+            command held (the plant never receives NaN), bit 2 the singularity bound acted in the
+            estimator's model, bit 3 contact lost (the force-direction speed guard clipped a push).
 
     Args:
         plant: a finalized MultibodyPlant of the robot (the controller's model; kinematics).
@@ -157,6 +172,8 @@ class OperationalSpaceServo(LeafSystem):
             raise ValueError(f"servo.rate={config.rate!r} must be a positive number of Hz")
         if not np.isfinite(config.null_space_damping) or config.null_space_damping < 0:
             raise ValueError(f"servo.null_space_damping={config.null_space_damping!r} must be >= 0")
+        if not (config.force_speed_limit > 0):  # inf is allowed: no guard
+            raise ValueError(f"servo.force_speed_limit={config.force_speed_limit!r} must be positive m/s (or inf)")
         self._plant = plant
         self._plant_context = plant.CreateDefaultContext()
         self._frames = OperationalFrames(plant, frames)
@@ -194,6 +211,7 @@ class OperationalSpaceServo(LeafSystem):
         self._Omega = np.zeros((m, m))
         self._Omega_bar = np.zeros((m, m))
         self._has_force = False
+        guard_axes = []  # unit vectors, stacked operational coordinates, of translational force axes
         for k, task in enumerate(tasks):
             rpy = np.asarray(task.task_frame_rpy, dtype=float)
             if rpy.shape != (3,) or not np.all(np.isfinite(rpy)):
@@ -218,6 +236,13 @@ class OperationalSpaceServo(LeafSystem):
             self._Omega[s, s] = Omega
             self._Omega_bar[s, s] = Omega_bar
             self._has_force = self._has_force or bool(task.force_directions)
+            for direction in task.force_directions:
+                index = SPATIAL_DIRECTIONS.index(direction)
+                if index < 3:
+                    continue  # the speed guard bounds translations only
+                axis = np.zeros(m)
+                axis[s] = np.where(rows >= 3, R_WT[np.clip(rows - 3, 0, 2), index - 3], 0.0)
+                guard_axes.append(axis)
         if self._has_force and self._augmented:
             raise ValueError("servo.tasks[0].force_directions: force control of an augmented object is not supported")
         # Rows of the 6-per-frame wrench ports that the stacked operational vector keeps.
@@ -237,6 +262,10 @@ class OperationalSpaceServo(LeafSystem):
         self._zero_wrench = np.zeros(6 * task_frames)
         self._Omega_bar_gain = self._Omega_bar @ (np.eye(m) + self._Kf)
         self._Omega_bar_Kf = self._Omega_bar @ self._Kf
+        self._guard_axes = np.array(guard_axes) if np.isfinite(config.force_speed_limit) else np.zeros((0, m))
+        self._guard_acceleration = np.array(  # k_vf,e v_max per axis, m/s²
+            [axis @ self._Kvf @ axis * config.force_speed_limit for axis in self._guard_axes]
+        )
 
         self._torque_lower, self._torque_upper, _ = joint_effort_limits(plant)
         self._saturate = bool(config.saturate_torques) and bool(np.any(np.isfinite(self._torque_upper)))
@@ -348,13 +377,14 @@ class OperationalSpaceServo(LeafSystem):
     def CalcControl(
         self, *, x, model: OperationalSpaceModel, desired_motion, desired_wrench, measured_wrench, integral=None
     ):
-        """The servo law for one tick: (Γ, F, saturated, a). Pure in its arguments.
+        """The servo law for one tick: (Γ, F, status, a). Pure in its arguments.
 
-        F is the operational force (F⊕ for an augmented object); a is, for an augmented object,
-        each effector's own dynamics (stacked), else None. `integral` is ∫e dt (m) where the
-        tasks have integral action.
+        F is the operational force (F⊕ for an augmented object); status holds the bits
+        STATUS_TORQUE_SATURATED and STATUS_CONTACT_LOST of this tick (true when any is set); a is,
+        for an augmented object, each effector's own dynamics (stacked), else None. `integral` is
+        ∫e dt (m) where the tasks have integral action.
         """
-        Gamma, F, saturated, a, _ = self._control(
+        Gamma, F, status, a, _ = self._control(
             x=x,
             model=model,
             desired_motion=desired_motion,
@@ -362,7 +392,7 @@ class OperationalSpaceServo(LeafSystem):
             measured_wrench=measured_wrench,
             integral=integral,
         )
-        return Gamma, F, saturated, a
+        return Gamma, F, status, a
 
     def IntegrateError(self, integral: np.ndarray, error: np.ndarray, saturated: bool) -> np.ndarray:
         """∫e dt after one tick, with anti-windup: it stops while the torques saturate, and
@@ -416,18 +446,48 @@ class OperationalSpaceServo(LeafSystem):
             return (*self._augmented_control(context, model, J, Jdot_v, b, F_star, v), error)
         # F = Λ̂ (F* − J̇v) + J̄ᵀ b + p̂: eq. (4) with μ̂ = J̄ᵀ b − Λ̂ J̇v.
         F = model.Lambda @ (F_star - Jdot_v) + model.Jbar.T @ b + model.p
+        status = 0
         if self._has_force:
             # Ω̄ [F_d + K_f (F_d − F_s)], eq. (6).
-            F += (
-                self._Omega_bar_gain @ desired_wrench[self._wrench_rows]
-                - self._Omega_bar_Kf @ measured_wrench[self._wrench_rows]
-            )
+            F_d, F_s = desired_wrench[self._wrench_rows], measured_wrench[self._wrench_rows]
+            F += self._Omega_bar_gain @ F_d - self._Omega_bar_Kf @ F_s
+            if len(self._guard_axes):
+                F, status = self._guarded(F, model, F_d, F_s)
         Gamma = J.T @ F  # eq. (3)
         if model.has_null_space:
-            # N_T (g − k_vn A v), eq. (9), (10).
-            Gamma += model.N_T_g - self._config.null_space_damping * (model.N_T_A @ v)
+            # N_T (g + b − k_vn A v), eq. (9), (10): with Jᵀ J̄ᵀ (b + g) above, all of b and g are
+            # compensated, also in the directions the singularity bound leaves to the null space.
+            Gamma += model.N_T_g + model.N_T @ b - self._config.null_space_damping * (model.N_T_A @ v)
         Gamma, saturated = self._saturated(Gamma)
-        return Gamma, F, saturated, None, error
+        return Gamma, F, status | (STATUS_TORQUE_SATURATED if saturated else 0), None, error
+
+    def _guarded(self, F, model, F_d, F_s):
+        """The speed guard of the force-controlled translations (see `force_speed_limit`).
+
+        Along each axis e the force loop applies, as a pure force, the net force
+        r = eᵀ(Ω̄[F_d + K_f(F_d − F_s)] − F_s) beyond the surface's reaction. It accelerates the tip
+        along e by at most r eᵀΛ⁻¹e (Λ⁻¹ = J A⁻¹ Jᵀ, the exact inverse inertia; the motion loop
+        holding the other directions lowers it toward r/λ_e), against the loop's damping k_vf ẋ_e:
+        the tip's speed stays within v_max while |r| eᵀΛ⁻¹e ≤ k_vf v_max. Where contact is lost
+        (the measured force along e is less than half the set-point's) and |r| is larger, the axis
+        is velocity controlled at v_max instead: the loop's force along e is replaced by e eᵀF_s
+        (the reaction, balanced) plus Λ̂ e k_vf v_max sign(r), so that with F*_f = −K_vf ẋ the model
+        gives ẍ_e = k_vf (v_max sign(r) − ẋ_e) and no other acceleration. Returns the guarded F and
+        STATUS_CONTACT_LOST when the guard acted.
+        """
+        status = 0
+        loop = self._Omega_bar_gain @ F_d - self._Omega_bar_Kf @ F_s
+        for axis, acceleration in zip(self._guard_axes, self._guard_acceleration):
+            setpoint, reaction = float(axis @ F_d), float(axis @ F_s)
+            if abs(reaction) >= 0.5 * abs(setpoint) and reaction * setpoint >= 0:
+                continue  # in contact: the force loop alone
+            push = float(axis @ loop) - reaction
+            J_axis = model.J.T @ axis
+            if abs(push) * float(J_axis @ model.A_inv @ J_axis) <= acceleration:
+                continue  # slow enough
+            F = F + axis * (reaction - float(axis @ loop)) + (model.Lambda @ axis) * math.copysign(acceleration, push)
+            status = STATUS_CONTACT_LOST
+        return F, status
 
     def _saturated(self, Gamma):
         if self._saturate and (np.abs(Gamma - self._torque_middle) > self._torque_half_range).any():
@@ -455,9 +515,9 @@ class OperationalSpaceServo(LeafSystem):
             F_plus = F_plus + F_load
             Gamma = Gamma + J[:m].T @ F_load
         if model.has_null_space:
-            Gamma += model.N_T_g - self._config.null_space_damping * (model.N_T_A @ v)
+            Gamma += model.N_T_g + model.N_T @ b - self._config.null_space_damping * (model.N_T_A @ v)
         Gamma, saturated = self._saturated(Gamma)
-        return Gamma, F_plus, saturated, a
+        return Gamma, F_plus, STATUS_TORQUE_SATURATED if saturated else 0, a
 
     def _frame0_velocity(self, context) -> np.ndarray:
         """V_WO = [ω; v] of the object's point O through the first grasp, full 6-vector."""
@@ -480,9 +540,10 @@ class OperationalSpaceServo(LeafSystem):
         integral = None
         if self._integral_on:
             integral = context.get_discrete_state(self._integral_index).get_value()
-        Gamma, F, saturated, effector_dynamics, error = self._control(
+        model = self._model_port.Eval(context)
+        Gamma, F, status_bits, effector_dynamics, error = self._control(
             x=x,
-            model=self._model_port.Eval(context),
+            model=model,
             desired_motion=self._desired_motion_port.Eval(context),
             desired_wrench=desired_wrench,
             measured_wrench=measured_wrench,
@@ -496,9 +557,11 @@ class OperationalSpaceServo(LeafSystem):
                 discrete_state.get_mutable_value(self._dynamics_index)[:] = effector_dynamics
             if self._integral_on:
                 discrete_state.get_mutable_value(self._integral_index)[:] = self.IntegrateError(
-                    integral, error, saturated
+                    integral, error, bool(status_bits & STATUS_TORQUE_SATURATED)
                 )
-            status = STATUS_TORQUE_SATURATED if saturated else 0
+            status = status_bits
         else:
             status = STATUS_NON_FINITE_HELD
+        if model.bounded:
+            status |= STATUS_SINGULARITY_BOUNDED
         discrete_state.get_mutable_value(self._status_index)[0] = status

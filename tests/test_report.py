@@ -85,6 +85,7 @@ def test_report_of_one_short_scenario(tmp_path):
         held_object_study=False,
         tree_study=False,
         robustness_study=False,
+        singularity_study=False,
     )
     assert path == tmp_path / REPORT_FILE
     assert path.read_bytes().startswith(b"%PDF")
@@ -122,6 +123,7 @@ def test_report_pages_of_every_builtin_scenario(tmp_path, name):
         held_object_study=False,
         tree_study=False,
         robustness_study=False,
+        singularity_study=False,
     )
     assert page_count(path) == TITLE_PAGES + PAGES_PER_SCENARIO
     metrics = json.loads((tmp_path / name / "metrics.json").read_text())
@@ -147,6 +149,7 @@ def test_drawing_without_graphviz(tmp_path, monkeypatch):
         held_object_study=False,
         tree_study=False,
         robustness_study=False,
+        singularity_study=False,
     )
     assert page_count(path) == TITLE_PAGES + PAGES_PER_SCENARIO
     text = " ".join(pdf_text_runs(path))
@@ -190,6 +193,7 @@ def test_a_failing_section_leaves_no_pdf(tmp_path, monkeypatch):
             held_object_study=False,
             tree_study=False,
             robustness_study=False,
+            singularity_study=False,
         )
     assert list(tmp_path.iterdir()) == []
 
@@ -207,6 +211,7 @@ def test_a_failing_section_keeps_the_previous_pdf(tmp_path, monkeypatch):
             held_object_study=False,
             tree_study=False,
             robustness_study=False,
+            singularity_study=False,
         )
     assert (tmp_path / REPORT_FILE).read_bytes() == previous
     assert [p.name for p in tmp_path.iterdir()] == [REPORT_FILE]
@@ -222,6 +227,7 @@ def test_unknown_scenario_is_a_value_error(tmp_path):
             held_object_study=False,
             tree_study=False,
             robustness_study=False,
+            singularity_study=False,
         )
     assert not (tmp_path / REPORT_FILE).exists()
 

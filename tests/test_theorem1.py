@@ -7,7 +7,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from diagrams.robot import make_controller_plant
 from diagrams.scenario import RobotConfig
 from reports.inertia_study import MACRO_MICRO_MODELS, moving_bodies, theorem1_study, within_bounds
-from systems.operational_space import SPATIAL_DIRECTIONS
+from systems.operational_space import SPATIAL_DIRECTIONS, reduced_effective_inertia
 
 SAMPLES = 1000  # configurations, each with its own random mass distribution
 SUBSAMPLE = 100  # for the checks that recompute with Drake or numpy
@@ -150,3 +150,81 @@ def test_study_rejects_bad_input():
         theorem1_study(**spec, samples=1, seed=0, mass_scale_range=(0.0, 2.0))
     with pytest.raises(ValueError, match="at least m = 3 joints"):
         theorem1_study(**(spec | {"micro_joints": ["micro_joint1"]}), samples=1, seed=0)
+
+
+GANTRY_MASSES = (4e8, 2e8, 1e8)  # kg: bridge (x), carriage (y), ram (z); the "macro"
+
+
+def gantry_carrying_puma():
+    """A heavy three-axis gantry (prismatic x, y, z) with a PUMA 560 hung from its ram, and the
+    PUMA's tool tip as the operational frame: a macro so heavy that η λ_k(Λ_μ) is tiny and every
+    ratio λ_k(Λ)/λ_k(Λ_μ) is within a hair below 1, while κ(Λ_μ⁻¹) reaches 1e7 (the PUMA's light
+    wrist against its heavy arm, and near-singular micro configurations)."""
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.plant import MultibodyPlant
+
+    from diagrams.robot import make_parser
+    from systems.operational_frames import OperationalFrameConfig, OperationalFrames
+
+    def link(name, mass):
+        return (
+            f'<link name="{name}"><inertial><mass value="{mass}"/>'
+            f'<inertia ixx="{mass}" iyy="{mass}" izz="{mass}" ixy="0" ixz="0" iyz="0"/></inertial></link>'
+        )
+
+    def prismatic(name, parent, child, axis, travel):
+        return (
+            f'<joint name="{name}" type="prismatic"><parent link="{parent}"/><child link="{child}"/>'
+            f'<axis xyz="{axis}"/><limit lower="{-travel}" upper="{travel}" effort="1e9" velocity="1"/></joint>'
+        )
+
+    bridge, carriage, ram = GANTRY_MASSES
+    urdf = (
+        f'<robot name="gantry">{link("gantry_base", 1.0)}{link("bridge", bridge)}{link("carriage", carriage)}'
+        f"{link('ram', ram)}{prismatic('gantry_x', 'gantry_base', 'bridge', '1 0 0', 2.0)}"
+        f"{prismatic('gantry_y', 'bridge', 'carriage', '0 1 0', 2.0)}"
+        f"{prismatic('gantry_z', 'carriage', 'ram', '0 0 1', 0.5)}</robot>"
+    )
+    plant = MultibodyPlant(0.0)
+    parser = make_parser(plant)
+    (gantry,) = parser.AddModelsFromString(urdf, "urdf")
+    (puma,) = parser.AddModels(url="package://opspace_models/puma560/puma560.urdf")
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("gantry_base", gantry))
+    plant.WeldFrames(
+        plant.GetFrameByName("ram", gantry), plant.GetFrameByName("base_link", puma), RigidTransform([0, 0, -1.0])
+    )
+    plant.Finalize()
+    return plant, OperationalFrames(plant, [OperationalFrameConfig(frame="tool_tip")])
+
+
+def test_theorem_1_holds_to_rounding_on_a_heavy_gantry_carrying_an_arm():
+    """On the gantry + PUMA every ratio is 1 − O(η λ_k(Λ_μ)), just below Theorem 1's upper bound 1.
+
+    Computed through an explicit inverse Λ = (Λ⁻¹)⁻¹, the eigenvalues carry errors of about
+    κ(Λ⁻¹)·ε, and with κ(Λ_μ⁻¹) up to 1.2e7 here ratios came out as 1 + 1.5e-9 (measured over
+    3000 samples), beyond the study's former 1e-9 tolerance. Taken from Λ⁻¹ and Λ_μ⁻¹ directly,
+    which differ only by W S⁻¹ Wᵀ (≤ η), the two eigenvalue computations see the same dominant
+    matrix: measured, no ratio exceeds 1 (the largest is 1 − 1.5e-13). Tolerance: 1e-12, ten times
+    that, about 5000 ε, far below the κ(Λ⁻¹)·ε ≈ 1e-9 the explicit inverse costs.
+    """
+    plant, frames = gantry_carrying_puma()
+    context = plant.CreateDefaultContext()
+    micro = np.arange(3, 9)  # the PUMA's joints follow the gantry's three
+    lower = np.maximum(plant.GetPositionLowerLimits(), -3.0)
+    upper = np.minimum(plant.GetPositionUpperLimits(), 3.0)
+    rng = np.random.default_rng(1)
+    ratios, lower_bounds, conditions = [], [], []
+    while len(ratios) < 1000:
+        plant.SetPositions(context, rng.uniform(lower, upper))
+        A, J = plant.CalcMassMatrix(context), frames.jacobian(context)
+        if np.linalg.svd(J[:, micro], compute_uv=False)[-1] < 1e-3:  # the study's MIN_SINGULAR_VALUE
+            continue
+        theorem = reduced_effective_inertia(A, J, micro)
+        ratios.append(theorem.ratios)
+        lower_bounds.append(theorem.lower_bounds)
+        conditions.append(theorem.eigenvalues_micro[0] / theorem.eigenvalues_micro[-1])
+    ratios, lower_bounds = np.array(ratios), np.array(lower_bounds)
+    assert max(conditions) > 1e6  # the conditioning that defeats the explicit inverse is there
+    assert np.all(ratios <= 1.0 + 1e-12)
+    assert np.all(ratios >= lower_bounds * (1.0 - 1e-12))
+    assert within_bounds({"ratios": ratios, "lower_bounds": lower_bounds}, rtol=1e-12).all()
