@@ -2042,14 +2042,15 @@ def singularity_pages(context: ReportContext, number: int) -> Iterable[Figure]:
         singularity_table_rows(load_studies(folder)),
         subtitle=f"{folder}/singularity_<k>.npz",
         intro=wrap(
-            "The estimator scales the rotational rows of J by the arm's characteristic length L (the length of its "
-            "kinematic chain to the operational point), so that Λ_s⁻¹ = D J A⁻¹ Jᵀ D is in 1/kg in every direction, and "
-            "bounds Λ_s's eigenvalues (effective masses) by M_max = moving mass / 0.02². Λ is exact wherever no effective "
-            "mass exceeds M_max; within that neighbourhood of a singularity it is clipped, continuously. Configurations "
-            "are uniform within the joint limits (±π where a joint has none); 'previous bound': every eigenvalue of the "
-            "unscaled Λ (kg and kg·m² mixed) below 500. Changes are relative, in the scaled single-unit norm, over the "
-            "configurations where the bound acts: there the exact Λ has an effective mass far above M_max, which the "
-            "bound removes, so the change is large by design, and confined to those few configurations."
+            "The estimator scales the rotational rows of J by the arm's characteristic length L (the length of "
+            "its kinematic chain to the operational point), so that Λ_s⁻¹ = D J A⁻¹ Jᵀ D is in 1/kg in every "
+            "direction, and bounds Λ_s's eigenvalues (effective masses) by M_max = moving mass / 0.02². Λ is "
+            "exact wherever no effective mass exceeds M_max; within that neighbourhood of a singularity it is "
+            "clipped, continuously. Configurations are uniform within the joint limits (±π where a joint has "
+            "none); 'previous bound': every eigenvalue of the unscaled Λ (kg and kg·m² mixed) below 500. Changes "
+            "are relative, in the scaled single-unit norm, over the configurations where the bound acts: there "
+            "the exact Λ has an effective mass far above M_max, which the bound removes, so the change is large "
+            "by design, and confined to those few configurations."
         ),
     )
     names = context.scenario_names
@@ -2066,15 +2067,15 @@ def singularity_pages(context: ReportContext, number: int) -> Iterable[Figure]:
         f"{number}  Contact lost under force control",
         CONTACT_LOSS_COLUMNS,
         contact_loss_rows(rows),
-        subtitle=f"{context.out_dir}/<scenario>/metrics.json, {context.out_dir / SINGULARITY_DIR}/<variant>/metrics.json",
+        subtitle=f"{context.out_dir}/<scenario>/metrics.json, {context.out_dir / SINGULARITY_DIR}/<variant>/",
         intro=wrap(
-            "The force loop of puma_surface_force (10 N along z) when the surface is not where it expects it: the table "
-            "5 cm lower, the table removed with a 40 N set-point, and puma_surface_drop, where the tip slides over the "
-            "edge of its table onto one 5 cm lower. Where contact is lost (measured force below half the set-point) "
-            "and the force loop would drive the tip faster than servo.force_speed_limit, the force-controlled "
-            "translation is velocity controlled at that limit (status bit 3, 'contact lost'), so the tip follows the "
-            "missing surface at no more than the limit and meets it with an impact bounded by that speed. 'no guard': "
-            "the limit set to infinity, as before the guard existed."
+            "The force loop of puma_surface_force (10 N along z) when the surface is not where it expects it: the"
+            " table 5 cm lower, the table removed with a 40 N set-point, and puma_surface_drop, where the tip "
+            "slides over the edge of its table onto one 5 cm lower. Where contact is lost (measured force below "
+            "half the set-point) and the force loop would drive the tip faster than servo.force_speed_limit, the "
+            "force-controlled translation is velocity controlled at that limit (status bit 3, 'contact lost'), so"
+            " the tip follows the missing surface at no more than the limit and meets it with an impact bounded "
+            "by that speed. 'no guard': the limit set to infinity, as before the guard existed."
         ),
     )
 

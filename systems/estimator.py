@@ -58,9 +58,7 @@ def moving_mass(plant) -> float:
     welded = {body.index() for body in plant.GetBodiesWeldedTo(plant.world_body())}
     return float(
         sum(
-            plant.get_body(BodyIndex(i)).default_mass()
-            for i in range(plant.num_bodies())
-            if BodyIndex(i) not in welded
+            plant.get_body(BodyIndex(i)).default_mass() for i in range(plant.num_bodies()) if BodyIndex(i) not in welded
         )
     )
 
@@ -69,9 +67,7 @@ def singularity_bound(plant, frames: OperationalFrames, config: DynamicParameter
     """(M_max in kg, L in m) of the singularity bound, as configured or derived from the model."""
     length = config.characteristic_length or frames.chain_length()
     if not length > 0:
-        raise ValueError(
-            "estimator.characteristic_length=0: the model has no length to derive it from; set it (m)"
-        )
+        raise ValueError("estimator.characteristic_length=0: the model has no length to derive it from; set it (m)")
     mass = config.max_effective_inertia or moving_mass(plant) / config.singularity_distance**2
     if not (np.isfinite(mass) and mass > 0):
         raise ValueError(f"estimator.max_effective_inertia={config.max_effective_inertia!r}: set it (kg)")

@@ -2,10 +2,10 @@
 
 `puma_surface_force`'s force loop (10 N along z, k_f = 14, k_vf = 80 1/s) when the surface is not
 where it expects it. Without a guard the loop's force accelerates the tip until the loop's damping
-balances it: with the table 5 cm lower it hit at 0.16 m/s with an 82 N peak; with the table
-removed and 40 N asked for, the tip was 19 cm below the plane after 0.9 s (37 cm before the
-singularity bound became unit-consistent). With `servo.force_speed_limit` (0.1 m/s) the tip
-follows the missing surface at no more than the limit.
+balances it: measured with the guard off (`servo.force_speed_limit=inf`), with the table 5 cm
+lower the tip hit at 0.16 m/s with an 82 N peak; with the table removed and 40 N asked for, it
+was 32 cm below the plane after 0.9 s, at 0.48 m/s. With `servo.force_speed_limit` (0.1 m/s) the
+tip follows the missing surface at no more than the limit.
 """
 
 import numpy as np
@@ -46,7 +46,9 @@ def impact_bound(run, setpoint):
 @pytest.fixture(scope="module")
 def lower_table():
     return run_scenario(
-        load_scenario("puma_surface_force", ["duration=1.0", "directives[1].add_weld.X_PC.translation=[0.6,-0.15,0.35]"])
+        load_scenario(
+            "puma_surface_force", ["duration=1.0", "directives[1].add_weld.X_PC.translation=[0.6,-0.15,0.35]"]
+        )
     )
 
 

@@ -57,7 +57,9 @@ def test_the_bound_acts_in_at_most_5_percent_of_random_configurations_and_is_exa
     estimator = DynamicParameterEstimator(plant=plant, frames=frames, config=DynamicParameterEstimatorConfig())
     context = estimator.CreateDefaultContext()
     zero = np.zeros(plant.num_velocities())
-    models = [held_model(estimator, context, np.concatenate([q, zero])) for q in random_configurations(plant, SAMPLES, 0)]
+    models = [
+        held_model(estimator, context, np.concatenate([q, zero])) for q in random_configurations(plant, SAMPLES, 0)
+    ]
     assert np.mean([model.bounded for model in models]) <= 0.05
     D = np.where(OperationalFrames(plant, frames).rotational_rows(), estimator.characteristic_length, 1.0)
     for model in models:
