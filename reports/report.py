@@ -78,7 +78,9 @@ from reports.pages import (
 )
 from reports.singularity_study import (
     CONTACT_LOSS_COLUMNS,
+    CONTACT_LOSS_WIDTHS,
     SINGULARITY_TABLE_COLUMNS,
+    SINGULARITY_TABLE_WIDTHS,
     available_arms,
     contact_loss_rows,
     load_studies,
@@ -384,7 +386,8 @@ def scenario_settings(scenario: Scenario, built: BuiltDiagram) -> list[str]:
         f"({plant.discrete_contact_approximation or 'default'} contact); logging period "
         f"{scenario.logging.period * 1e3:g} ms",
         f"servo level {scenario.servo.rate:g} Hz; dynamic-parameter level {scenario.estimator.rate:g} Hz "
-        f"(max effective inertia {scenario.estimator.max_effective_inertia:g}); null-space damping "
+        f"(singularity bound: effective mass {built.estimator.max_effective_inertia:.3g} kg, rotations scaled by "
+        f"L = {built.estimator.characteristic_length:.3g} m); null-space damping "
         f"{scenario.servo.null_space_damping:g} 1/s; torque saturation "
         f"{'on' if scenario.servo.saturate_torques else 'off'}",
         f"robot {scenario.robots[0].name!r}: {pathlib.Path(scenario.robots[0].file).name}, "
@@ -2041,16 +2044,19 @@ def singularity_pages(context: ReportContext, number: int) -> Iterable[Figure]:
         SINGULARITY_TABLE_COLUMNS,
         singularity_table_rows(load_studies(folder)),
         subtitle=f"{folder}/singularity_<k>.npz",
+        column_widths=SINGULARITY_TABLE_WIDTHS,
         intro=wrap(
             "The estimator scales the rotational rows of J by the arm's characteristic length L (the length of "
             "its kinematic chain to the operational point), so that Λ_s⁻¹ = D J A⁻¹ Jᵀ D is in 1/kg in every "
             "direction, and bounds Λ_s's eigenvalues (effective masses) by M_max = moving mass / 0.02². Λ is "
             "exact wherever no effective mass exceeds M_max; within that neighbourhood of a singularity it is "
             "clipped, continuously. Configurations are uniform within the joint limits (±π where a joint has "
-            "none); 'previous bound': every eigenvalue of the unscaled Λ (kg and kg·m² mixed) below 500. Changes "
+            "none); 'old bound': where an eigenvalue of the unscaled Λ (kg and kg·m² mixed) exceeded 500, the "
+            "former bound. Changes "
             "are relative, in the scaled single-unit norm, over the configurations where the bound acts: there "
             "the exact Λ has an effective mass far above M_max, which the bound removes, so the change is large "
-            "by design, and confined to those few configurations."
+            "by design, and confined to those few configurations. 'eff. mass': the median, over those "
+            "configurations, of the largest effective mass of the exact Λ_s."
         ),
     )
     names = context.scenario_names
@@ -2067,6 +2073,7 @@ def singularity_pages(context: ReportContext, number: int) -> Iterable[Figure]:
         f"{number}  Contact lost under force control",
         CONTACT_LOSS_COLUMNS,
         contact_loss_rows(rows),
+        column_widths=CONTACT_LOSS_WIDTHS,
         subtitle=f"{context.out_dir}/<scenario>/metrics.json, {context.out_dir / SINGULARITY_DIR}/<variant>/",
         intro=wrap(
             "The force loop of puma_surface_force (10 N along z) when the surface is not where it expects it: the"

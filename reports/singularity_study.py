@@ -34,13 +34,13 @@ SINGULARITY_STUDY_ARMS = {
         RobotConfig(file="package://opspace_models/puma560/puma560.urdf"),
         OperationalFrameConfig(frame="tool_tip"),
     ),
-    "UR5 (vendor URDF)": (
+    "UR5 (vendor)": (
         RobotConfig(
             file=str(UR5_PACKAGE / "urdf" / "ur5_robot.urdf"), package_paths={"ur_description": str(UR5_PACKAGE)}
         ),
         OperationalFrameConfig(frame="ee_link", offset=[0.0, 0.0, 0.05]),
     ),
-    "KUKA iiwa 14 (n = 7)": (
+    "iiwa 14 (n = 7)": (
         RobotConfig(file="package://opspace_models/iiwa14/iiwa14.urdf"),
         OperationalFrameConfig(frame="iiwa_link_7", offset=[0.0, 0.0, 0.1]),
     ),
@@ -135,11 +135,12 @@ SINGULARITY_TABLE_COLUMNS = [
     "L (m)",
     "M_max (kg)",
     "bound acts",
-    "previous bound acted",
-    "largest exact eff. mass where it acts (median, kg)",
-    "Λ change there (median / max)",
-    "p change there (median / max)",
+    "old bound",
+    "eff. mass (kg)",
+    "ΔΛ med / max",
+    "Δp med / max",
 ]
+SINGULARITY_TABLE_WIDTHS = [1.5, 0.6, 0.9, 1.1, 1.0, 1.2, 1.1, 1.1]
 
 
 def _spread(values: np.ndarray, mask: np.ndarray) -> str:
@@ -183,13 +184,8 @@ def load_studies(folder: pathlib.Path) -> dict[str, dict]:
     return studies
 
 
-CONTACT_LOSS_COLUMNS = [
-    "scenario",
-    "largest speed along the force directions (m/s)",
-    "largest measured force (N)",
-    "contact lost (share of samples)",
-    "speed limit (m/s)",
-]
+CONTACT_LOSS_COLUMNS = ["run", "max speed (m/s)", "max force (N)", "contact lost", "speed limit (m/s)"]
+CONTACT_LOSS_WIDTHS = [2.2, 1.0, 1.0, 1.0, 1.0]
 
 
 def contact_loss_rows(runs: list[tuple[str, dict, float]]) -> list[list[str]]:

@@ -715,3 +715,37 @@ def test_tree_drawing_has_a_box_per_body_and_a_line_per_joint():
         expected = ["J" if mask[6 * i, block.velocity_indices[0]] else "0" for block in blocks]
         assert cells[i] == expected
     assert np.array_equal(np.array(cells) == "J", [[True, True, False], [True, False, True]])
+
+
+@pytest.mark.slow
+def test_singularity_section_shows_the_saved_study_and_the_contact_loss_runs(tmp_path, monkeypatch):
+    """The section's two tables show what its saved files hold: each arm's share of configurations
+    where the bound acts (singularity/singularity_<k>.npz) and each contact-loss run's speed and
+    peak force (its metrics.json), formatted as the tables format them."""
+    import numpy as np
+
+    from reports.singularity_study import load_studies
+
+    monkeypatch.setattr(report, "SINGULARITY_SAMPLES", 100)
+    path = build_report(
+        out_dir=tmp_path,
+        scenarios=["puma_surface_force", "puma_surface_drop"],
+        overrides=SHORT,
+        rate_study=False,
+        redundancy_study=False,
+        held_object_study=False,
+        tree_study=False,
+        singularity_study=True,
+    )
+    assert page_count(path) == TITLE_PAGES + 2 * PAGES_PER_SCENARIO + 2
+    runs = pdf_text_runs(path)
+    studies = load_studies(tmp_path / "singularity")
+    assert len(studies) >= 2  # the PUMA and the UR5 (whose vendor file the tests hold), the iiwa
+    for name, study in studies.items():
+        assert int(study["samples"]) == 100
+        assert f"{float(np.mean(study['bounded'])):.1%} of 100" in runs, name
+    for label, name, overrides in report.CONTACT_LOSS_RUNS:
+        folder = tmp_path / (f"singularity/{label.replace(' ', '_').replace(',', '')}" if overrides else name)
+        metrics = json.loads((folder / "metrics.json").read_text())
+        assert f"{metrics['force_direction_speed_max']:.3f}" in runs, label
+        assert f"{metrics['force_measured_max']:.1f}" in runs, label
