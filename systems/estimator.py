@@ -20,7 +20,7 @@ class DynamicParameterEstimatorConfig:
     singularity Λ_s is bounded by M_max, continuously. By default M_max = m / δ² with m the moving
     mass of the model and δ = `singularity_distance`: the effective mass of a direction that a
     singularity removes grows like m / d² with d the dimensionless distance to it, so the bound acts
-    within roughly d < δ (measured: on 1.6 % of uniformly random PUMA 560 configurations and 3.4 %
+    within roughly d < δ (measured: on 2.3 % of 2000 uniformly random PUMA 560 configurations and 3.5 %
     of UR5 ones for δ = 0.02, see reports/singularity_study.py).
 
     Attributes:
