@@ -735,6 +735,7 @@ def test_singularity_section_shows_the_saved_study_and_the_contact_loss_runs(tmp
         redundancy_study=False,
         held_object_study=False,
         tree_study=False,
+        robustness_study=False,
         singularity_study=True,
     )
     assert page_count(path) == TITLE_PAGES + 2 * PAGES_PER_SCENARIO + 2
