@@ -197,6 +197,7 @@ def test_the_report_robustness_section_is_made_of_ordinary_runs(tmp_path):
         redundancy_study=False,
         held_object_study=False,
         tree_study=False,
+        singularity_study=False,
         robustness_draws=2,
     )
     pages = len(re.findall(rb"/Type\s*/Page(?![A-Za-z])", path.read_bytes()))
