@@ -45,6 +45,7 @@ def random_configurations(plant, count, seed):
     return [rng.uniform(plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()) for _ in range(count)]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(ARMS))
 def test_the_bound_acts_in_at_most_5_percent_of_random_configurations_and_is_exact_elsewhere(name):
     """With the default bound (M_max = moving mass / 0.02²), measured: PUMA 2.3 %, UR5 3.7 % of
@@ -193,6 +194,7 @@ def test_where_the_bound_acts_all_of_the_coriolis_and_gravity_torques_are_compen
     plant.SetVelocities(context, np.zeros(6))
 
 
+@pytest.mark.slow
 def test_the_fraction_of_ticks_with_the_bound_acting_is_a_metric():
     """`singularity_bounded_fraction` counts the servo's status bit 2. Started exactly at the wrist
     singularity (q5 = 0) and held there, the PUMA's bound acts on every tick; on the first second
