@@ -22,7 +22,7 @@ import re
 import numpy as np
 
 # Fields where an infinite value has a meaning (no limit).
-ALLOWED_INFINITE = frozenset({"default_effort_limit"})
+ALLOWED_INFINITE = frozenset({"default_effort_limit", "force_speed_limit"})
 
 # How far (rad or m) an initial position may lie outside its joint's limits: rounding in a file.
 INITIAL_POSITION_TOLERANCE = 1e-6

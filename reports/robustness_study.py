@@ -278,6 +278,47 @@ def noise_page(context, number: int) -> Figure:
     return figure
 
 
+CONTACT_LOSS_SCENARIO = "puma_surface_drop"
+
+
+def contact_loss_page(context, number: int) -> Figure:
+    """The force loop when the surface is not where it expects it: the same runs as the
+    singularity section's contact-loss table (shared through the report's run cache)."""
+    from reports.report import CONTACT_LOSS_RUNS, SINGULARITY_DIR
+    from reports.singularity_study import CONTACT_LOSS_COLUMNS, CONTACT_LOSS_WIDTHS, contact_loss_rows
+
+    figure = new_page(
+        f"{number}  Robustness: contact lost under force control",
+        subtitle="puma_surface_force with its surface moved or removed, and puma_surface_drop",
+    )
+    intro = wrap(
+        "A surface that is not where the force loop expects it: the table 5 cm lower, removed (with a 40 N "
+        "set-point), or dropping away under the sliding tip (puma_surface_drop). Where contact is lost the "
+        "force-controlled translation is velocity controlled at servo.force_speed_limit (status bit 3), so the tip "
+        "follows the missing surface at no more than that speed and meets it with a bounded impact. 'no guard': "
+        "the limit set to infinity."
+    )
+    top = add_text_block(figure, intro)
+    rows = []
+    for label, name, overrides in CONTACT_LOSS_RUNS:
+        if name not in context.scenario_names:
+            continue
+        subdir = f"{SINGULARITY_DIR}/{label.replace(' ', '_').replace(',', '')}" if overrides else None
+        run = context.run(name, overrides, subdir=subdir, label=label)
+        rows.append((label, run.metrics, run.scenario.servo.force_speed_limit))
+    table = contact_loss_rows(rows)
+    height = 0.045 * (len(table) + 1)
+    add_table(
+        figure,
+        CONTACT_LOSS_COLUMNS,
+        table,
+        rect=(MARGIN_LEFT, top - height - 0.01, MARGIN_RIGHT - MARGIN_LEFT, height),
+        column_widths=CONTACT_LOSS_WIDTHS,
+        fontsize=BODY_SIZE,
+    )
+    return figure
+
+
 def robustness_pages(context, number: int) -> Iterable[Figure]:
     if any(name in context.scenario_names for name in DRAW_SCENARIOS):
         yield model_error_page(context, number)
@@ -285,7 +326,12 @@ def robustness_pages(context, number: int) -> Iterable[Figure]:
         yield payload_page(context, number)
     if NOISE_SCENARIO in context.scenario_names:
         yield noise_page(context, number)
+    if CONTACT_LOSS_SCENARIO in context.scenario_names:
+        yield contact_loss_page(context, number)
 
 
 def applies(context) -> bool:
-    return any(name in context.scenario_names for name in (*DRAW_SCENARIOS, PAYLOAD_SCENARIO, NOISE_SCENARIO))
+    return any(
+        name in context.scenario_names
+        for name in (*DRAW_SCENARIOS, PAYLOAD_SCENARIO, NOISE_SCENARIO, CONTACT_LOSS_SCENARIO)
+    )
