@@ -4,6 +4,7 @@
     opspace run SCENARIO_OR_YAML_FILE [--set dotted.key=value]... [--out DIR] [--meshcat]
     opspace export RUN_DIR --csv [--out FILE]
     opspace report [RUN_DIR]... [--out DIR]
+    opspace sweep SPEC.yaml [--out DIR] [--scheduler ADDRESS] [--workers N]
     opspace tree MODEL_FILE [--effector FRAME]... [--package NAME=FOLDER]...
 
 Bad input (an unknown scenario or key, a missing file, an unknown frame, gains of the wrong shape,
@@ -53,6 +54,13 @@ def _parser() -> argparse.ArgumentParser:
     report.add_argument(
         "--out", type=pathlib.Path, default=None, help="output folder (default: reports/out; with RUN_DIRs: the first)"
     )
+    sweep = commands.add_parser("sweep", help="run a sweep spec's variations on a Dask cluster; write sweep.csv")
+    sweep.add_argument("spec", help="a sweep spec YAML file (diagrams/sweep.py: SweepSpec)")
+    sweep.add_argument("--out", type=pathlib.Path, default=None, help="output folder (default: runs/<spec name>)")
+    sweep.add_argument(
+        "--scheduler", default=None, metavar="ADDRESS", help="an existing Dask scheduler, tcp://host:8786"
+    )
+    sweep.add_argument("--workers", type=int, default=None, help="local worker processes (default: cores; 0: serial)")
     tree = commands.add_parser(
         "tree", help="print a model's tree topology, per-effector sub-models and kinematics operation counts"
     )
@@ -152,6 +160,18 @@ def _report(args) -> int:
     return 0
 
 
+def _sweep(args) -> int:
+    from diagrams.sweep import engine, load_sweep_spec, print_progress, run_sweep
+
+    spec = load_sweep_spec(args.spec)
+    out = args.out if args.out is not None else pathlib.Path("runs") / spec.name
+    with engine(scheduler=args.scheduler, workers=args.workers) as client:
+        result = run_sweep(spec, out, client=client, progress=print_progress)
+    print(f"{spec.name}: {len(result.outcomes) - len(result.failed)} done, {len(result.failed)} failed")
+    print(f"wrote {out / 'sweep.csv'}, {out / 'sweep.yaml'}, {out / 'sweep_report.pdf'}")
+    return 1 if result.failed else 0
+
+
 def main(argv=None) -> int:
     logging.basicConfig(level=logging.INFO, format="opspace: %(message)s", stream=sys.stderr)
     args = _parser().parse_args(argv)
@@ -166,6 +186,8 @@ def main(argv=None) -> int:
             return _report(args)
         if args.command == "tree":
             return _tree(args)
+        if args.command == "sweep":
+            return _sweep(args)
     except ValueError as error:
         if args.traceback:
             raise

@@ -430,20 +430,7 @@ def _apply_override(tree: dict, override: str) -> None:
         value = yaml.safe_load(text) if text.strip() else ""
     except yaml.YAMLError:
         raise ValueError(f"--set {override!r}: {text!r} is not a YAML value") from None
-    parts = []
-    for part in key.strip().split("."):
-        while "[" in part:
-            head, rest = part.split("[", 1)
-            if head:
-                parts.append(head)
-            index, part = rest.split("]", 1)
-            if not index.isdigit():
-                raise ValueError(f"--set {override!r}: index [{index}] is not a number")
-            parts.append(int(index))
-        if part:
-            parts.append(part)
-    if not parts:
-        raise ValueError(f"--set {override!r} names no key")
+    parts = parse_key(key, where=f"--set {override!r}")
     node = tree
     for i, part in enumerate(parts[:-1]):
         following = parts[i + 1]
@@ -466,6 +453,27 @@ def _apply_override(tree: dict, override: str) -> None:
         if not isinstance(node, dict):
             raise ValueError(f"--set {override!r}: {last!r} is not a map key here")
         node[last] = value
+
+
+def parse_key(key: str, *, where: str) -> list[str | int]:
+    """`a.b[2].c` -> ["a", "b", 2, "c"]; `where` names the setting in an error."""
+    parts = []
+    for part in key.strip().split("."):
+        while "[" in part:
+            head, rest = part.split("[", 1)
+            if head:
+                parts.append(head)
+            if "]" not in rest:
+                raise ValueError(f"{where}: [{rest} has no closing bracket")
+            index, part = rest.split("]", 1)
+            if not index.isdigit():
+                raise ValueError(f"{where}: index [{index}] is not a number")
+            parts.append(int(index))
+        if part:
+            parts.append(part)
+    if not parts:
+        raise ValueError(f"{where} names no key")
+    return parts
 
 
 def _resolve_relative_paths(scenario: Scenario, base: pathlib.Path) -> None:
