@@ -14,6 +14,7 @@ import sys
 
 import numpy as np
 from matplotlib.backends.backend_pdf import PdfPages
+from matplotlib.figure import Figure
 
 from diagrams.sweep import SWEEP_RESOLVED, SWEEP_TABLE, load_resolved_sweep, read_sweep_table
 from reports.pages import (
@@ -80,9 +81,8 @@ def _display(metric: str):
     return 1.0, "", metric
 
 
-def write_sweep_report(out_dir: str | os.PathLike) -> pathlib.Path:
-    """Writes `out_dir/sweep_report.pdf` from its sweep.yaml and sweep.csv; returns its path."""
-    out_dir = pathlib.Path(out_dir)
+def sweep_pages(out_dir: pathlib.Path) -> list[Figure]:
+    """The pages of a sweep folder's report: distributions, worst cases, failures (if any)."""
     resolved = load_resolved_sweep(out_dir / SWEEP_RESOLVED)
     rows = read_sweep_table(out_dir / SWEEP_TABLE)
     spec = resolved.spec
@@ -97,7 +97,9 @@ def write_sweep_report(out_dir: str | os.PathLike) -> pathlib.Path:
     pages = []
 
     # Page 1: what was swept and the distributions.
-    shown = available[:MAX_DISTRIBUTIONS]
+    # Metrics that vary first: a metric equal in every run has no distribution to show.
+    varying = [m for m in available if len({row[m] for row in done if math.isfinite(row[m])}) > 1]
+    shown = (varying + [m for m in available if m not in varying])[:MAX_DISTRIBUTIONS]
     ncols = 3 if len(shown) > 4 else max(1, min(2, len(shown)))
     nrows = max(1, math.ceil(len(shown) / ncols))
     figure, axes = figure_page(
@@ -134,6 +136,8 @@ def write_sweep_report(out_dir: str | os.PathLike) -> pathlib.Path:
         ax.set_xlabel(meaning, fontsize=SMALL_SIZE)
         ax.set_ylabel("variations", fontsize=SMALL_SIZE)
         ax.tick_params(labelsize=SMALL_SIZE)
+        ax.ticklabel_format(axis="x", useOffset=False)
+        ax.locator_params(axis="x", nbins=4)
         ax.legend(fontsize=SMALL_SIZE, loc="upper right")
     if not shown:
         figure.text(0.5, 0.5, "no finished variation", ha="center", fontsize=14, color="0.4")
@@ -179,13 +183,20 @@ def write_sweep_report(out_dir: str | os.PathLike) -> pathlib.Path:
         if len(failed) > len(listed):
             add_text_block(figure, [f"and {len(failed) - len(listed)} more (sweep.csv)"], top=BODY_TOP - height - 0.03)
         pages.append(figure)
+    return pages
 
+
+def write_sweep_report(out_dir: str | os.PathLike) -> pathlib.Path:
+    """Writes `out_dir/sweep_report.pdf` from its sweep.yaml and sweep.csv; returns its path."""
+    out_dir = pathlib.Path(out_dir)
+    pages = sweep_pages(out_dir)
+    name = load_resolved_sweep(out_dir / SWEEP_RESOLVED).spec.name
     target = out_dir / SWEEP_REPORT_FILE
     temporary = out_dir / f".{SWEEP_REPORT_FILE}.{os.getpid()}-{secrets.token_hex(4)}.partial"
     try:
-        with PdfPages(temporary, metadata={"Title": title, "Author": "opspace"}) as pdf:
+        with PdfPages(temporary, metadata={"Title": f"Sweep {name}", "Author": "opspace"}) as pdf:
             for number, page in enumerate(pages, start=1):
-                stamp_footer(page, left=f"opspace sweep · {spec.name}", page_number=number)
+                stamp_footer(page, left=f"opspace sweep · {name}", page_number=number)
                 pdf.savefig(page)
         os.replace(temporary, target)
     except BaseException:
