@@ -54,6 +54,8 @@ def _parser() -> argparse.ArgumentParser:
     report.add_argument(
         "--out", type=pathlib.Path, default=None, help="output folder (default: reports/out; with RUN_DIRs: the first)"
     )
+    report.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run on an existing Dask cluster")
+    report.add_argument("--workers", type=int, default=None, help="local worker processes (default: cores; 0: serial)")
     sweep = commands.add_parser("sweep", help="run a sweep spec's variations on a Dask cluster; write sweep.csv")
     sweep.add_argument("spec", help="a sweep spec YAML file (diagrams/sweep.py: SweepSpec)")
     sweep.add_argument("--out", type=pathlib.Path, default=None, help="output folder (default: runs/<spec name>)")
@@ -153,9 +155,12 @@ def _report(args) -> int:
         path = build_run_report(run_dirs=args.runs, out_dir=args.out if args.out is not None else args.runs[0])
         print(f"wrote {path}")
         return 0
+    from diagrams.sweep import engine
     from reports.report import build_report
 
-    path = build_report(out_dir=args.out if args.out is not None else pathlib.Path("reports/out"), progress=True)
+    out = args.out if args.out is not None else pathlib.Path("reports/out")
+    with engine(scheduler=args.scheduler, workers=args.workers) as client:
+        path = build_report(out_dir=out, progress=True, client=client)
     print(f"wrote {path}")
     return 0
 

@@ -38,8 +38,9 @@ from collections.abc import Callable, Iterable, Sequence
 import numpy as np
 from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
+from pydrake.common.yaml import yaml_dump_typed
 
-from diagrams.builder import BuiltDiagram
+from diagrams.builder import BuiltDiagram, build_diagram
 from diagrams.run import dextrous_joint_metrics, motion_position_errors, rotation_errors, run_scenario
 from diagrams.scenario import Scenario, builtin_scenarios, load_scenario
 from reports.diagram_drawing import diagram_structure, draw_block_diagram, render_graphviz
@@ -197,6 +198,7 @@ class ReportContext:
     robustness_draws: int = 20
     progress: bool = False
     _runs: dict = dataclasses.field(default_factory=dict, repr=False)
+    _simulated: dict = dataclasses.field(default_factory=dict, repr=False)  # key -> folder (simulate_planned_runs)
 
     def say(self, message: str) -> None:
         if self.progress:
@@ -214,19 +216,61 @@ class ReportContext:
         if key not in self._runs:
             scenario = load_scenario(name, all_overrides)
             folder = self.out_dir / (subdir or name)
-            self.say(f"running {name}" + (f" ({', '.join(overrides)})" if overrides else "") + f" -> {folder}")
-            # A scenario's own run (no overrides) writes the replay its overview page links.
-            result = run_scenario(scenario, folder, progress=self.progress, replay=not overrides)
+            if key in self._simulated:  # simulated on the engine: its folder holds the results
+                folder = self._simulated[key]
+                built, log = build_diagram(scenario=scenario), dict(np.load(folder / "log.npz"))
+            else:
+                self.say(f"running {name}" + (f" ({', '.join(overrides)})" if overrides else "") + f" -> {folder}")
+                # A scenario's own run (no overrides) writes the replay its overview page links.
+                result = run_scenario(scenario, folder, progress=self.progress, replay=not overrides)
+                built, log = result.built, result.log
             metrics = json.loads((folder / "metrics.json").read_text())
             self._runs[key] = ScenarioRun(
                 label=label or name,
                 scenario=scenario,
-                built=result.built,
-                log=result.log,
+                built=built,
+                log=log,
                 metrics=metrics,
                 out_dir=folder,
             )
         return self._runs[key]
+
+
+def planned_runs(context: ReportContext) -> list[tuple[str, list[str], str | None]]:
+    """(scenario, overrides, subdir) of every run the sections ask `context.run` for."""
+    runs = [(name, [], None) for name in context.scenario_names]
+    if context.rate_study:
+        for rate in RATE_STUDY_ESTIMATOR_RATES:
+            overrides = [f"servo.rate={RATE_STUDY_SERVO_RATE:g}", f"estimator.rate={rate:g}"]
+            runs.append((RATE_STUDY_SCENARIO, overrides, f"two_level/estimator_rate_{rate:g}"))
+    if context.redundancy_study:
+        for name in dextrous_scenario_names(context):
+            runs.append((name, [REDUNDANCY_WITHOUT_DEXTROUS], f"{REDUNDANCY_DIR}/{name}_dextrous_null"))
+    return runs
+
+
+def simulate_planned_runs(context: ReportContext, client) -> None:
+    """Simulates the planned runs at once on a Dask client's workers (diagrams.sweep.map_runs);
+    `context.run` then reads them from their folders. A run that fails there is left to
+    `context.run`, which simulates it in this process and raises its error as before."""
+    from diagrams.sweep import RunTask, map_runs
+
+    tasks, keys = [], {}
+    for name, overrides, subdir in planned_runs(context):
+        all_overrides = [*context.overrides, *overrides]
+        key = (name, tuple(all_overrides))
+        if key in keys.values():
+            continue
+        folder = context.out_dir / (subdir or name)
+        task = RunTask(
+            id=str(len(tasks)), scenario_yaml=yaml_dump_typed(load_scenario(name, all_overrides)), out_dir=str(folder)
+        )
+        tasks.append(task)
+        keys[task.id] = key
+    context.say(f"simulating {len(tasks)} runs on {len(client.nthreads())} workers")
+    for outcome, task in zip(map_runs(tasks, client=client, skip_finished=False, progress=context.say), tasks):
+        if outcome.status == "done":
+            context._simulated[keys[task.id]] = pathlib.Path(task.out_dir)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -2109,6 +2153,7 @@ def build_report(
     robustness_study: bool = True,
     robustness_draws: int = 20,
     overrides: Sequence[str] = (),
+    client=None,
 ) -> pathlib.Path:
     """Runs the report's scenarios and writes `out_dir/opspace_report.pdf`; returns its path.
 
@@ -2135,6 +2180,8 @@ def build_report(
             without integral action, sensor noise on puma_surface_force (those that are covered).
         robustness_draws: model-error draws per scenario in that section.
         overrides: `--set`-style overrides applied to every run, e.g. ["duration=0.5"].
+        client: a Dask client (`diagrams.sweep.engine`): every run is simulated on its workers at
+            once before the pages are drawn; none: each run in this process when a page needs it.
 
     Raises:
         ValueError: an unknown scenario name or a bad override. Whatever a section raises
@@ -2159,6 +2206,8 @@ def build_report(
         robustness_draws=robustness_draws,
         progress=progress,
     )
+    if client is not None:
+        simulate_planned_runs(context, client)
     sections = [section for builder in SECTIONS for section in builder(context)]
     now = datetime.datetime.now().astimezone()
     target = out_dir / REPORT_FILE

@@ -23,6 +23,8 @@ from diagrams.sweep import (
     read_sweep_table,
     run_sweep,
 )
+from reports import report
+from reports.report import build_report
 from reports.sweep_page import SWEEP_REPORT_FILE
 
 SHORT = "duration=0.1"  # 100 servo ticks: enough for every metric, well under a second per run
@@ -172,43 +174,50 @@ def serial_gain_grid(tmp_path_factory):
     return spec, run_sweep(spec, folder / "out", report=False)
 
 
+@pytest.fixture(scope="module")
+def cluster():
+    """A real Dask LocalCluster of two worker processes (one thread each), shared by the tests below."""
+    with engine(workers=2) as client:
+        yield client
+
+
 @pytest.mark.slow
-def test_local_cluster_sweep_matches_serial_survives_a_killed_worker_and_resumes(tmp_path, serial_gain_grid):
+def test_local_cluster_sweep_matches_serial_survives_a_killed_worker_and_resumes(tmp_path, serial_gain_grid, cluster):
     spec, serial = serial_gain_grid
     assert [o.status for o in serial.outcomes] == ["done"] * 4
     expected = {o.id: comparable_metrics(o.metrics) for o in serial.outcomes}
     out = tmp_path / "cluster"
-    with engine(workers=2) as client:
-        workers = client.run(os.getpid)  # worker address -> process id
-        assert len(workers) == 2 and len(set(workers.values())) == 2  # two processes
-        killed = []
+    client = cluster
+    workers = client.run(os.getpid)  # worker address -> process id
+    assert len(workers) == 2 and len(set(workers.values())) == 2  # two processes
+    killed = []
 
-        def kill_a_busy_worker(outcome):
-            # After the first run returns, three remain on two workers: kill one in the middle
-            # of its run. Its nanny starts a new process and the scheduler gives the run to a
-            # worker again.
-            if killed:
-                return
-            busy = [address for address, keys in client.processing().items() if keys and address in workers]
-            if busy:
-                killed.append(client.processing()[busy[0]])
-                os.kill(workers[busy[0]], signal.SIGKILL)
+    def kill_a_busy_worker(outcome):
+        # After the first run returns, three remain on two workers: kill one in the middle
+        # of its run. Its nanny starts a new process and the scheduler gives the run to a
+        # worker again.
+        if killed:
+            return
+        busy = [address for address, keys in client.processing().items() if keys and address in workers]
+        if busy:
+            killed.append(client.processing()[busy[0]])
+            os.kill(workers[busy[0]], signal.SIGKILL)
 
-        result = run_sweep(spec, out, client=client, on_outcome=kill_a_busy_worker, report=False)
-        assert killed and killed[0], "no worker was busy when the first run returned"
-        assert [o.status for o in result.outcomes] == ["done"] * 4, [o.error for o in result.outcomes]
-        # Identical to the serial runs, bit for bit: the same scenario text simulated by the same
-        # deterministic (fixed-step, discrete) simulation on another process.
-        assert {o.id: comparable_metrics(o.metrics) for o in result.outcomes} == expected
-        for o in result.outcomes:
-            assert comparable_metrics(json.loads((out / o.id / "metrics.json").read_text())) == expected[o.id]
+    result = run_sweep(spec, out, client=client, on_outcome=kill_a_busy_worker, report=False)
+    assert killed and killed[0], "no worker was busy when the first run returned"
+    assert [o.status for o in result.outcomes] == ["done"] * 4, [o.error for o in result.outcomes]
+    # Identical to the serial runs, bit for bit: the same scenario text simulated by the same
+    # deterministic (fixed-step, discrete) simulation on another process.
+    assert {o.id: comparable_metrics(o.metrics) for o in result.outcomes} == expected
+    for o in result.outcomes:
+        assert comparable_metrics(json.loads((out / o.id / "metrics.json").read_text())) == expected[o.id]
 
-        # Resume after losing one run folder and changing another's scenario: only those two run.
-        for name in ("scenario.yaml", "log.npz", "metrics.json"):
-            (out / "v0001" / name).unlink()
-        changed = out / "v0002" / "scenario.yaml"
-        changed.write_text(changed.read_text().replace("duration: 0.1", "duration: 0.2"))
-        resumed = run_sweep(spec, out, client=client, report=False)
+    # Resume after losing one run folder and changing another's scenario: only those two run.
+    for name in ("scenario.yaml", "log.npz", "metrics.json"):
+        (out / "v0001" / name).unlink()
+    changed = out / "v0002" / "scenario.yaml"
+    changed.write_text(changed.read_text().replace("duration: 0.1", "duration: 0.2"))
+    resumed = run_sweep(spec, out, client=client, report=False)
     assert [o.skipped for o in resumed.outcomes] == [True, False, False, True]
     assert {o.id: comparable_metrics(o.metrics) for o in resumed.outcomes} == expected
     rows = read_sweep_table(out / SWEEP_TABLE)
@@ -216,3 +225,32 @@ def test_local_cluster_sweep_matches_serial_survives_a_killed_worker_and_resumes
     assert [row["position_error_max"] for row in rows] == [
         expected[o.id]["position_error_max"] for o in serial.outcomes
     ]
+
+
+@pytest.mark.slow
+def test_report_simulates_its_runs_on_the_cluster_with_the_serial_results(
+    tmp_path, cluster, serial_gain_grid, monkeypatch
+):
+    # Every run the sections ask for is simulated on the workers first: none in this process.
+    monkeypatch.setattr(report, "run_scenario", lambda *args, **kwargs: pytest.fail(f"ran in process: {args[0].name}"))
+    path = build_report(
+        out_dir=tmp_path,
+        scenarios=["puma_free_motion"],
+        redundancy_study=False,
+        held_object_study=False,
+        tree_study=False,
+        overrides=[SHORT],
+        client=cluster,
+    )
+    assert page_count(path) == 1 + 4 + 1  # title, the scenario's four pages, the rate study's page
+    folders = sorted(p.parent.relative_to(tmp_path) for p in tmp_path.rglob("metrics.json"))
+    assert len(folders) == 5  # the scenario and the rate study's four estimator rates
+    # The serial sweep's v0000 is the scenario as shipped (kp 400, kv 40) at the same duration:
+    # the cluster's run of it is identical, bit for bit.
+    _, serial = serial_gain_grid
+    metrics = json.loads((tmp_path / "puma_free_motion" / "metrics.json").read_text())
+    assert comparable_metrics(metrics) == comparable_metrics(serial.outcomes[0].metrics)
+    rates = {float(p.name.rsplit("_", 1)[1]): p for p in (tmp_path / "two_level").iterdir()}
+    assert sorted(rates) == sorted(report.RATE_STUDY_ESTIMATOR_RATES)
+    for rate, folder in rates.items():
+        assert load_scenario(str(folder / "scenario.yaml")).estimator.rate == rate
