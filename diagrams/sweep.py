@@ -26,7 +26,9 @@ import logging
 import math
 import os
 import pathlib
+import shutil
 import sys
+import tempfile
 import time
 import typing
 import uuid
@@ -330,7 +332,8 @@ class RunTask:
 class RunOutcome:
     """A task's result: `done` with its metrics (as metrics.json holds them) or `failed` with one line.
 
-    `skipped` is true for a run found finished in its folder and not simulated again.
+    `skipped` is true for a run found finished in its folder and not simulated again. `files` holds
+    the run's files (name -> bytes) on their way from the worker to the client.
     """
 
     id: str
@@ -338,20 +341,45 @@ class RunOutcome:
     error: str = ""
     metrics: dict = dataclasses.field(default_factory=dict)
     skipped: bool = False
+    files: dict = dataclasses.field(default_factory=dict, repr=False)
 
 
 def run_task(task: RunTask) -> RunOutcome:
-    """Loads, builds and simulates one task's scenario and writes its run folder (on a worker)."""
+    """Loads, builds and simulates one task's scenario (on a worker).
+
+    The run is written into a temporary folder of the worker's and its files come back in the
+    outcome; the client writes them into `task.out_dir` (`publish_run`). So a cluster's workers
+    need no file system in common with the client, only opspace and the model files.
+    """
     from diagrams.run import run_scenario
 
+    with tempfile.TemporaryDirectory(prefix="opspace-run-") as folder:
+        folder = pathlib.Path(folder)
+        try:
+            scenario = yaml_load_typed(schema=Scenario, data=task.scenario_yaml)
+            validate_scenario(scenario)
+            run_scenario(scenario, folder)
+            files = {name: (folder / name).read_bytes() for name in RUN_FILES}
+            metrics = json.loads(files["metrics.json"])
+        except (Exception, SystemExit) as error:  # pydrake's setters raise SystemExit on NaN
+            return RunOutcome(id=task.id, status="failed", error=error_line(error))
+    return RunOutcome(id=task.id, status="done", metrics=metrics, files=files)
+
+
+def publish_run(out_dir: str | os.PathLike, files: dict) -> None:
+    """Writes a run's files into its folder so that a half-written folder never looks finished:
+    the old metrics.json goes first, the new one comes last."""
+    out_dir = pathlib.Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    staging = pathlib.Path(tempfile.mkdtemp(prefix=".staging-", dir=out_dir))
     try:
-        scenario = yaml_load_typed(schema=Scenario, data=task.scenario_yaml)
-        validate_scenario(scenario)
-        run_scenario(scenario, pathlib.Path(task.out_dir))
-        metrics = json.loads((pathlib.Path(task.out_dir) / "metrics.json").read_text())
-    except (Exception, SystemExit) as error:  # pydrake's setters raise SystemExit on NaN
-        return RunOutcome(id=task.id, status="failed", error=error_line(error))
-    return RunOutcome(id=task.id, status="done", metrics=metrics)
+        for name in RUN_FILES:
+            (staging / name).write_bytes(files[name])
+        (out_dir / "metrics.json").unlink(missing_ok=True)
+        for name in RUN_FILES:  # metrics.json last
+            os.replace(staging / name, out_dir / name)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
 
 
 def error_line(error: BaseException) -> str:
@@ -446,7 +474,12 @@ def map_runs(
             pending.append(task)
     meter = _Progress(total=len(tasks) + refused, skipped=len(outcomes), refused=refused, report=progress)
 
+    folders = {task.id: task.out_dir for task in pending}
+
     def arrived(outcome: RunOutcome) -> None:
+        if outcome.status == "done":
+            publish_run(folders[outcome.id], outcome.files)
+            outcome.files = {}
         outcomes[outcome.id] = outcome
         meter.count(outcome)
         if on_outcome is not None:
