@@ -39,6 +39,7 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from diagrams.scenario import Scenario, builtin_scenarios, load_scenario, parse_key, validate_scenario
 
+SWEEP_DIR = pathlib.Path(__file__).resolve().parent / "sweeps"  # the example specs
 SWEEP_TABLE = "sweep.csv"
 SWEEP_RESOLVED = "sweep.yaml"
 RUN_FILES = ("scenario.yaml", "log.npz", "metrics.json")

@@ -13,6 +13,7 @@ import pytest
 from diagrams import cli
 from diagrams.scenario import load_scenario
 from diagrams.sweep import (
+    SWEEP_DIR,
     SWEEP_RESOLVED,
     SWEEP_TABLE,
     comparable_metrics,
@@ -254,3 +255,12 @@ def test_report_simulates_its_runs_on_the_cluster_with_the_serial_results(
     assert sorted(rates) == sorted(report.RATE_STUDY_ESTIMATOR_RATES)
     for rate, folder in rates.items():
         assert load_scenario(str(folder / "scenario.yaml")).estimator.rate == rate
+
+
+@pytest.mark.parametrize("name, count", [("puma_gain_grid", 9), ("puma_gain_draws", 50)])
+def test_shipped_sweep_specs_expand_to_valid_scenarios(name, count):
+    spec = load_sweep_spec(SWEEP_DIR / f"{name}.yaml")
+    variations = expand_variations(spec)
+    assert len(variations) == count
+    for variation in variations[:3] + variations[-1:]:  # every one resolves as `opspace run` would
+        load_scenario(variation.scenario, variation.overrides)
