@@ -416,8 +416,9 @@ def engine(*, scheduler: str | None = None, workers: int | None = None) -> Itera
         return
     from distributed import Client, LocalCluster
 
-    # The engine's own INFO lines (workers starting, connections) are not the user's business.
-    logging.getLogger("distributed").setLevel(logging.WARNING)
+    # The engine's own lines (workers starting and stopping) are not the user's business; what
+    # happens to a task is in its outcome.
+    logging.getLogger("distributed").setLevel(logging.ERROR)
     if scheduler is not None:
         client = Client(scheduler)
         try:
@@ -431,7 +432,7 @@ def engine(*, scheduler: str | None = None, workers: int | None = None) -> Itera
     # A worker's import of pydrake and its diagrams takes a few seconds; the nanny restarts a
     # killed worker, and the scheduler moves its task to another.
     cluster = LocalCluster(
-        n_workers=count, threads_per_worker=1, processes=True, dashboard_address=None, memory_limit=0
+        n_workers=count, threads_per_worker=1, processes=True, dashboard_address=":0", memory_limit=0
     )
     try:
         client = Client(cluster)

@@ -71,6 +71,7 @@ from reports.pages import (
     table_page,
     wrap,
 )
+from reports.parallel_pages import shares_file_system, write_report_on_engine
 from reports.tree_study import (
     TreeModel,
     draw_jacobian_blocks,
@@ -2181,7 +2182,9 @@ def build_report(
         robustness_draws: model-error draws per scenario in that section.
         overrides: `--set`-style overrides applied to every run, e.g. ["duration=0.5"].
         client: a Dask client (`diagrams.sweep.engine`): every run is simulated on its workers at
-            once before the pages are drawn; none: each run in this process when a page needs it.
+            once, then (on a LocalCluster, whose workers read the run folders) each section is
+            drawn by a worker too and the sections joined in order; none: each run in this
+            process when a page needs it.
 
     Raises:
         ValueError: an unknown scenario name or a bad override. Whatever a section raises
@@ -2220,6 +2223,18 @@ def build_report(
         "Subject": "operational-space control report",
         "CreationDate": now,
     }
+    if client is not None and shares_file_system(client):  # the workers draw the sections too
+        count = write_report_on_engine(
+            context,
+            sections,
+            client,
+            title=title_page(context, sections, date=now.strftime("%Y-%m-%d %H:%M %Z")),
+            title_footer=REPORT_TITLE,
+            target=target,
+            metadata=metadata,
+        )
+        context.say(f"wrote {target} ({count} pages)")
+        return target
     try:
         with PdfPages(temporary, metadata=metadata) as pdf:
             writer = _PageWriter(pdf)

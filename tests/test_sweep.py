@@ -9,6 +9,7 @@ import textwrap
 
 import numpy as np
 import pytest
+from pypdf import PdfReader
 
 from diagrams import cli
 from diagrams.scenario import load_scenario
@@ -244,6 +245,11 @@ def test_report_simulates_its_runs_on_the_cluster_with_the_serial_results(
         client=cluster,
     )
     assert page_count(path) == 1 + 4 + 1  # title, the scenario's four pages, the rate study's page
+    # The sections were drawn on the workers and joined in order: every page has its footer.
+    pages = [page.extract_text() for page in PdfReader(path).pages]
+    for number, text in enumerate(pages, start=1):
+        assert text.rstrip().endswith(f"page {number}"), text[-80:]
+    assert "1. puma_free_motion" in pages[1] and "2. Two-level architecture" in pages[5]
     folders = sorted(p.parent.relative_to(tmp_path) for p in tmp_path.rglob("metrics.json"))
     assert len(folders) == 5  # the scenario and the rate study's four estimator rates
     # The serial sweep's v0000 is the scenario as shipped (kp 400, kv 40) at the same duration:
