@@ -70,17 +70,11 @@ def write_report_on_engine(
     (atomically); returns its page count. A section's error propagates, and no PDF is written."""
     from pypdf import PdfReader, PdfWriter
 
+    # The context's settings (not its caches): the worker's context lists the same sections.
     options = {
-        name: getattr(context, name)
-        for name in (
-            "out_dir",
-            "scenario_names",
-            "overrides",
-            "rate_study",
-            "redundancy_study",
-            "held_object_study",
-            "tree_study",
-        )
+        field.name: getattr(context, field.name)
+        for field in dataclasses.fields(context)
+        if not field.name.startswith("_") and field.name != "progress"
     }
     tasks = [
         SectionTask(

@@ -247,6 +247,10 @@ def planned_runs(context: ReportContext) -> list[tuple[str, list[str], str | Non
     if context.redundancy_study:
         for name in dextrous_scenario_names(context):
             runs.append((name, [REDUNDANCY_WITHOUT_DEXTROUS], f"{REDUNDANCY_DIR}/{name}_dextrous_null"))
+    if context.robustness_study:
+        from reports import robustness_study
+
+        runs += robustness_study.planned_runs(context)
     return runs
 
 

@@ -83,25 +83,28 @@ def torque_rate_rms(log: dict) -> float:
     return float(np.sqrt(np.mean(np.diff(log["tau"], axis=0) ** 2)))
 
 
-def draw_runs(context, name: str):
-    """The scenario's first DRAW_DURATION seconds (unless the report sets the duration), exact and
-    with each of the seeded draws."""
+def draw_requests(context, name: str) -> list[tuple[str, list[str], str, str]]:
+    """(scenario, overrides, subdir, label) of the scenario's first DRAW_DURATION seconds (unless
+    the report sets the duration), exact and with each of the seeded draws."""
     base = [] if any(o.startswith("duration=") for o in context.overrides) else [f"duration={DRAW_DURATION:g}"]
-    nominal = context.run(name, base, subdir=f"robustness/{name}_exact", label=f"{name} exact model")
-    draws = [
-        context.run(
-            name,
-            [*base, f"controller_model.random_error={DRAW_ERROR:g}", f"controller_model.seed={seed}"],
-            subdir=f"robustness/{name}_draw_{seed:02d}",
-            label=f"{name} draw {seed}",
-        )
-        for seed in range(1, context.robustness_draws + 1)
+    requests = [(name, base, f"robustness/{name}_exact", f"{name} exact model")]
+    for seed in range(1, context.robustness_draws + 1):
+        overrides = [*base, f"controller_model.random_error={DRAW_ERROR:g}", f"controller_model.seed={seed}"]
+        requests.append((name, overrides, f"robustness/{name}_draw_{seed:02d}", f"{name} draw {seed}"))
+    return requests
+
+
+def draw_runs(context, name: str):
+    nominal, *draws = [
+        context.run(scenario, overrides, subdir=subdir, label=label)
+        for scenario, overrides, subdir, label in draw_requests(context, name)
     ]
     return nominal, draws
 
 
-def payload_rows(context) -> list[PayloadRow]:
-    rows = []
+def payload_requests(context) -> list[tuple[float, str, tuple[str, list[str], str, str]]]:
+    """(mass, configuration, (scenario, overrides, subdir, label)) of every payload run."""
+    requests = []
     robot, frame = PAYLOAD_FRAME
     pid = [f"servo.tasks[0].kp=[{PID_GAINS['kp']:g}]", f"servo.tasks[0].kv=[{PID_GAINS['kv']:g}]"]
     integral = [f"servo.tasks[0].ki=[{PID_GAINS['ki']:g}]", f"servo.tasks[0].integral_limit=[{INTEGRAL_LIMIT:g}]"]
@@ -118,40 +121,59 @@ def payload_rows(context) -> list[PayloadRow]:
             if mass in (1.0, 3.0) and label == "stiffer gains":
                 continue  # the 5 kg row shows what the stiffer gains alone do
             slug = label.replace(" + ", "_").replace(" ", "_")
-            run = context.run(
+            run = (
                 PAYLOAD_SCENARIO,
                 payload + overrides,
-                subdir=f"robustness/payload_{mass:g}kg_{slug}",
-                label=f"{mass:g} kg, {label}",
+                f"robustness/payload_{mass:g}kg_{slug}",
+                f"{mass:g} kg, {label}",
             )
-            error = position_error(run.log)
-            rows.append(
-                PayloadRow(
-                    mass=mass,
-                    configuration=label,
-                    rms=float(np.sqrt(np.mean(error**2))),
-                    peak=float(error.max()),
-                    at_rest=at_rest_error(run.log),
-                )
+            requests.append((mass, label, run))
+    return requests
+
+
+def payload_rows(context) -> list[PayloadRow]:
+    rows = []
+    for mass, label, (scenario, overrides, subdir, run_label) in payload_requests(context):
+        run = context.run(scenario, overrides, subdir=subdir, label=run_label)
+        error = position_error(run.log)
+        rows.append(
+            PayloadRow(
+                mass=mass,
+                configuration=label,
+                rms=float(np.sqrt(np.mean(error**2))),
+                peak=float(error.max()),
+                at_rest=at_rest_error(run.log),
             )
+        )
     return rows
 
 
+def noise_requests(context) -> list[tuple[str, list[str], str, str]]:
+    return [
+        (NOISE_SCENARIO, ["logging.period=0.001", "sensors.seed=1", *overrides], f"robustness/noise_{k}", label)
+        for k, (label, overrides) in enumerate(NOISE_CASES)
+    ]
+
+
 def noise_runs(context):
-    runs = []
-    for k, (label, overrides) in enumerate(NOISE_CASES):
-        runs.append(
-            (
-                label,
-                context.run(
-                    NOISE_SCENARIO,
-                    ["logging.period=0.001", "sensors.seed=1", *overrides],
-                    subdir=f"robustness/noise_{k}",
-                    label=label,
-                ),
-            )
-        )
-    return runs
+    return [
+        (label, context.run(scenario, overrides, subdir=subdir, label=label))
+        for scenario, overrides, subdir, label in noise_requests(context)
+    ]
+
+
+def planned_runs(context) -> list[tuple[str, list[str], str]]:
+    """(scenario, overrides, subdir) of every run robustness_pages asks `context.run` for."""
+    requests = []
+    if any(name in context.scenario_names for name in DRAW_SCENARIOS):
+        for name in DRAW_SCENARIOS:
+            if name in context.scenario_names:
+                requests += draw_requests(context, name)
+    if PAYLOAD_SCENARIO in context.scenario_names:
+        requests += [run for _, _, run in payload_requests(context)]
+    if NOISE_SCENARIO in context.scenario_names:
+        requests += noise_requests(context)
+    return [(scenario, overrides, subdir) for scenario, overrides, subdir, _ in requests]
 
 
 def _mm(value: float) -> str:
