@@ -264,7 +264,7 @@ def test_report_simulates_its_runs_on_the_cluster_with_the_serial_results(
         assert load_scenario(str(folder / "scenario.yaml")).estimator.rate == rate
 
 
-@pytest.mark.parametrize("name, count", [("puma_gain_grid", 9), ("puma_gain_draws", 50)])
+@pytest.mark.parametrize("name, count", [("puma_gain_grid", 9), ("puma_gain_draws", 50), ("puma_mass_draws", 50)])
 def test_shipped_sweep_specs_expand_to_valid_scenarios(name, count):
     spec = load_sweep_spec(SWEEP_DIR / f"{name}.yaml")
     variations = expand_variations(spec)
