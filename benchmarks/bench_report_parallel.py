@@ -8,6 +8,7 @@ ratio is what to read, and only against runs of the same script on the same mach
 
 Usage:
     python benchmarks/bench_report_parallel.py [--workers N] [--out FILE.json] [--set KEY=VALUE ...]
+        [--scenario NAME ...] [--robustness-draws N]
 """
 
 import argparse
@@ -27,16 +28,19 @@ def main() -> None:
     parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
     parser.add_argument("--out", type=pathlib.Path, default=None, help="write the timings as JSON")
     parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    parser.add_argument("--scenario", dest="scenarios", action="append", default=None, help="(default: all)")
+    parser.add_argument("--robustness-draws", type=int, default=20, help="model-error draws per scenario")
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="bench-report-") as folder:
         folder = pathlib.Path(folder)
         start = time.perf_counter()
-        build_report(out_dir=folder / "serial", overrides=args.overrides)
+        options = dict(overrides=args.overrides, scenarios=args.scenarios, robustness_draws=args.robustness_draws)
+        build_report(out_dir=folder / "serial", **options)
         serial = time.perf_counter() - start
         start = time.perf_counter()
         with engine(workers=args.workers) as client:
             workers = len(client.nthreads())
-            build_report(out_dir=folder / "parallel", overrides=args.overrides, client=client)
+            build_report(out_dir=folder / "parallel", client=client, **options)
         parallel = time.perf_counter() - start
     result = {
         "machine": f"{platform.machine()}, {os.cpu_count()} cores",
@@ -45,6 +49,8 @@ def main() -> None:
         "parallel_s": parallel,
         "serial_over_parallel": serial / parallel,
         "overrides": args.overrides,
+        "scenarios": args.scenarios or "all",
+        "robustness_draws": args.robustness_draws,
     }
     print(f"opspace report, {result['machine']}, {workers} workers")
     print(f"  serial    {serial:7.1f} s")
