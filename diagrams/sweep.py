@@ -491,7 +491,8 @@ def map_runs(
         meter.line(running=min(1, len(pending)))
         for task in pending:
             arrived(run_task(task))
-            meter.line(running=min(1, len(pending) - meter.finished))
+            if meter.finished < len(pending):
+                meter.line(running=1)
     elif pending:
         from distributed import wait
 
