@@ -327,6 +327,7 @@ class RunTask:
     id: str
     scenario_yaml: str
     out_dir: str
+    replay: bool = False  # also write replay.html (about 2 MB a run)
 
 
 @dataclasses.dataclass
@@ -359,8 +360,8 @@ def run_task(task: RunTask) -> RunOutcome:
         try:
             scenario = yaml_load_typed(schema=Scenario, data=task.scenario_yaml)
             validate_scenario(scenario)
-            run_scenario(scenario, folder)
-            files = {name: (folder / name).read_bytes() for name in RUN_FILES}
+            run_scenario(scenario, folder, replay=task.replay)
+            files = {path.name: path.read_bytes() for path in folder.iterdir() if path.is_file()}
             metrics = json.loads(files["metrics.json"])
         except (Exception, SystemExit) as error:  # pydrake's setters raise SystemExit on NaN
             return RunOutcome(id=task.id, status="failed", error=error_line(error))
@@ -374,10 +375,10 @@ def publish_run(out_dir: str | os.PathLike, files: dict) -> None:
     out_dir.mkdir(parents=True, exist_ok=True)
     staging = pathlib.Path(tempfile.mkdtemp(prefix=".staging-", dir=out_dir))
     try:
-        for name in RUN_FILES:
-            (staging / name).write_bytes(files[name])
+        for name, data in files.items():
+            (staging / name).write_bytes(data)
         (out_dir / "metrics.json").unlink(missing_ok=True)
-        for name in RUN_FILES:  # metrics.json last
+        for name in sorted(files, key=lambda name: name == "metrics.json"):  # metrics.json last
             os.replace(staging / name, out_dir / name)
     finally:
         shutil.rmtree(staging, ignore_errors=True)

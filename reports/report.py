@@ -268,7 +268,10 @@ def simulate_planned_runs(context: ReportContext, client) -> None:
             continue
         folder = context.out_dir / (subdir or name)
         task = RunTask(
-            id=str(len(tasks)), scenario_yaml=yaml_dump_typed(load_scenario(name, all_overrides)), out_dir=str(folder)
+            id=str(len(tasks)),
+            scenario_yaml=yaml_dump_typed(load_scenario(name, all_overrides)),
+            out_dir=str(folder),
+            replay=not overrides,  # as context.run: a scenario's own run writes the replay its overview links
         )
         tasks.append(task)
         keys[task.id] = key

@@ -258,6 +258,9 @@ def test_report_simulates_its_runs_on_the_cluster_with_the_serial_results(
     _, serial = serial_gain_grid
     metrics = json.loads((tmp_path / "puma_free_motion" / "metrics.json").read_text())
     assert comparable_metrics(metrics) == comparable_metrics(serial.outcomes[0].metrics)
+    # As in the serial report: the scenario's own run keeps its replay, the study runs leave it out.
+    assert (tmp_path / "puma_free_motion" / "replay.html").is_file()
+    assert not list((tmp_path / "two_level").rglob("replay.html"))
     rates = {float(p.name.rsplit("_", 1)[1]): p for p in (tmp_path / "two_level").iterdir()}
     assert sorted(rates) == sorted(report.RATE_STUDY_ESTIMATOR_RATES)
     for rate, folder in rates.items():
