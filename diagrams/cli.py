@@ -4,6 +4,7 @@
     opspace run SCENARIO_OR_YAML_FILE [--set dotted.key=value]... [--out DIR] [--meshcat]
     opspace export RUN_DIR --csv [--out FILE]
     opspace report [RUN_DIR]... [--out DIR]
+    opspace sweep SPEC.yaml [--out DIR] [--scheduler ADDRESS] [--workers N]
     opspace tree MODEL_FILE [--effector FRAME]... [--package NAME=FOLDER]...
 
 Bad input (an unknown scenario or key, a missing or broken file, an unknown frame, gains of the
@@ -93,6 +94,15 @@ def _parser() -> argparse.ArgumentParser:
     report.add_argument(
         "--out", type=pathlib.Path, default=None, help="output folder (default: reports/out; with RUN_DIRs: the first)"
     )
+    report.add_argument("--scheduler", default=None, metavar="ADDRESS", help="run on an existing Dask cluster")
+    report.add_argument("--workers", type=int, default=None, help="local worker processes (default: cores; 0: serial)")
+    sweep = commands.add_parser("sweep", help="run a sweep spec's variations on a Dask cluster; write sweep.csv")
+    sweep.add_argument("spec", help="a sweep spec YAML file (diagrams/sweep.py: SweepSpec)")
+    sweep.add_argument("--out", type=pathlib.Path, default=None, help="output folder (default: runs/<spec name>)")
+    sweep.add_argument(
+        "--scheduler", default=None, metavar="ADDRESS", help="an existing Dask scheduler, tcp://host:8786"
+    )
+    sweep.add_argument("--workers", type=int, default=None, help="local worker processes (default: cores; 0: serial)")
     tree = commands.add_parser(
         "tree", help="print a model's tree topology, per-effector sub-models and kinematics operation counts"
     )
@@ -191,9 +201,12 @@ def _report(args) -> int:
         path = build_run_report(run_dirs=args.runs, out_dir=args.out if args.out is not None else args.runs[0])
         print(f"wrote {path}")
         return 0
+    from diagrams.sweep import engine
     from reports.report import build_report
 
-    path = build_report(out_dir=args.out if args.out is not None else pathlib.Path("reports/out"), progress=True)
+    out = args.out if args.out is not None else pathlib.Path("reports/out")
+    with engine(scheduler=args.scheduler, workers=args.workers) as client:
+        path = build_report(out_dir=out, progress=True, client=client)
     print(f"wrote {path}")
     return 0
 
@@ -262,6 +275,18 @@ def _one_line(error: BaseException) -> str:
     return next((line.strip() for line in str(error).strip().splitlines() if line.strip()), type(error).__name__)
 
 
+def _sweep(args) -> int:
+    from diagrams.sweep import engine, load_sweep_spec, print_progress, run_sweep
+
+    spec = load_sweep_spec(args.spec)
+    out = args.out if args.out is not None else pathlib.Path("runs") / spec.name
+    with engine(scheduler=args.scheduler, workers=args.workers) as client:
+        result = run_sweep(spec, out, client=client, progress=print_progress)
+    print(f"{spec.name}: {len(result.outcomes) - len(result.failed)} done, {len(result.failed)} failed")
+    print(f"wrote {out / 'sweep.csv'}, {out / 'sweep.yaml'}, {out / 'sweep_report.pdf'}")
+    return 1 if result.failed else 0
+
+
 def main(argv=None) -> int:
     """The command line. SIGINT and SIGTERM interrupt it quietly (exit 130, 143) from the start;
     called as the program (`argv` None) it keeps ignoring them once its work is done, until the
@@ -305,6 +330,8 @@ def _main(argv) -> int:
             return _report(args)
         if args.command == "tree":
             return _tree(args)
+        if args.command == "sweep":
+            return _sweep(args)
     except KeyboardInterrupt:
         return _interrupted()
     except BaseException as error:
@@ -338,6 +365,8 @@ _IMPORTS = {
     "run": ("diagrams.scenario", "diagrams.run"),
     "report": ("diagrams.run", "reports.report", "reports.run_report"),
     "tree": ("diagrams.tree",),
+    "sweep": ("diagrams.sweep", "diagrams.run"),
+    "export": ("diagrams.run",),
 }
 
 
