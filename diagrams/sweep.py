@@ -667,6 +667,8 @@ class _CsvLines:
 def _csv_value(value) -> str:
     if value is None:
         return ""
+    if isinstance(value, bool):  # a flag metric (torque_chatter): 0 or 1, numeric like the rest
+        return str(int(value))
     if isinstance(value, float):
         return repr(value)
     return str(value)

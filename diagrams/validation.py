@@ -143,7 +143,9 @@ def estimate_work(scenario, *, num_positions: int, num_velocities: int) -> tuple
     num_frames = max(len(scenario.operational_frames), len(scenario.object.grasps) if scenario.object else 0, 1)
     samples = duration / scenario.logging.period + 1
     num_loggers = 5 + (scenario.dextrous is not None) + 4 * (scenario.object is not None)
-    sources.append((samples * num_loggers, "logging.period", scenario.logging.period))
+    # The log samples every plant step by default: a tiny plant step is then what asks for them.
+    log_setting = "plant.time_step" if scenario.logging.period == scenario.plant.time_step else "logging.period"
+    sources.append((samples * num_loggers, log_setting, scenario.logging.period))
     # Logged numbers per sample: the state, Γ (twice with the null space or the allocator), the
     # operational force and wrenches (6 per frame, several signals), the references and errors.
     width = num_positions + num_velocities + 3 * num_velocities + 6 * 8 * num_frames + 8
@@ -168,8 +170,9 @@ def check_work(scenario, limits: WorkLimits, *, num_positions: int, num_velociti
             f"({ticks:.3g} from {setting}), more than the limit {limits.max_ticks:.3g} (raise it with --max-ticks)"
         )
     if memory_mb > limits.max_memory_mb:
+        log_setting = "plant.time_step" if scenario.logging.period == scenario.plant.time_step else "logging.period"
         raise ValueError(
-            f"logging.period={scenario.logging.period!r} with duration={scenario.duration!r}: the run's logs need "
+            f"{log_setting}={scenario.logging.period!r} with duration={scenario.duration!r}: the run's logs need "
             f"about {memory_mb:.4g} MB, more than the limit {limits.max_memory_mb:.4g} MB (raise it with --max-memory)"
         )
 

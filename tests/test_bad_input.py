@@ -48,6 +48,46 @@ P, F, D, O, M = (
 
 # (scenario, --set overrides, the setting the error line must name)
 SETTINGS = [
+    # robots[k].tool (a tool body on a force/torque-sensor weld) and the settings that came with
+    # the singularity bound, the contact-loss guard, the allocator's band softening and chatter
+    (P, ["robots[0].tool=7"], "robots[0].tool"),
+    (P, ["robots[0].tool={name: '', parent_frame: tool_tip, mass: 0.1}"], "robots[0].tool.name"),
+    (P, ["robots[0].tool={name: probe, parent_frame: nosuch, mass: 0.1}"], "robots[0].tool.parent_frame"),
+    (
+        P,
+        [f"robots[0].tool={{name: probe, parent_frame: tool_tip, mass: 0.1, X_PT: {{translation: [.nan, 0, 0]}}}}"],
+        "robots[0].tool.X_PT",
+    ),
+    (P, ["robots[0].tool={name: probe, parent_frame: tool_tip, mass: -1}"], "robots[0].tool.mass"),
+    (P, ["robots[0].tool={name: probe, parent_frame: tool_tip, mass: .nan}"], "robots[0].tool.mass"),
+    (
+        P,
+        ["robots[0].tool={name: probe, parent_frame: tool_tip, mass: 0.1, center_of_mass: [0, 0]}"],
+        "robots[0].tool.center_of_mass",
+    ),
+    (P, ["robots[0].tool={name: probe, parent_frame: tool_tip, mass: 0.1, inertia: [1, 1]}"], "robots[0].tool.inertia"),
+    (
+        P,
+        ["robots[0].tool={name: probe, parent_frame: tool_tip, mass: 0.1, inertia: [-1, 1, 1, 0, 0, 0]}"],
+        "robots[0].tool.inertia",
+    ),
+    (
+        P,
+        ["robots[0].tool={name: probe, parent_frame: tool_tip, mass: 0.1, geometries: [{shape: blob}]}"],
+        "robots[0].tool.geometries",
+    ),
+    (P, ["robots[0].tool={name: probe, parent_frame: tool_tip, mass: 0.1, frame: tool_tip}"], "robots[0].tool.frame"),
+    (
+        P,
+        [f"robots[0].tool={{name: probe, parent_frame: tool_tip, mass: 0.1, X_TO: {{translation: [.nan, 0, 0]}}}}"],
+        "robots[0].tool.X_TO",
+    ),
+    (P, ["estimator.singularity_distance=-1"], "estimator.singularity_distance"),
+    (P, ["estimator.characteristic_length=.nan"], "estimator.characteristic_length"),
+    (P, ["servo.force_speed_limit=0"], "servo.force_speed_limit"),
+    (D, ["allocator.internal_softening_weight=-1"], "allocator.internal_softening_weight"),
+    (P, ["metrics.chatter_threshold=-1"], "metrics.chatter_threshold"),
+    (P, ["metrics.chatter_warning=.nan"], "metrics.chatter_warning"),
     # top level
     (P, ["duration=.nan"], "duration"),
     (P, ["duration=.inf"], "duration"),
@@ -141,7 +181,7 @@ SETTINGS = [
     (P, ["estimator.rate=.nan"], "estimator.rate"),
     (P, ["estimator.rate=abc"], "estimator.rate"),
     (P, ["duration=7.0", "estimator.rate=1e7"], "estimator.rate"),
-    (P, ["estimator.max_effective_inertia=0"], "estimator.max_effective_inertia"),
+    (P, ["estimator.max_effective_inertia=abc"], "estimator.max_effective_inertia"),  # 0 is valid: derived
     (P, ["estimator.max_effective_inertia=.nan"], "estimator.max_effective_inertia"),
     (P, ["estimator.max_effective_inertia=-1"], "estimator.max_effective_inertia"),
     (P, ["estimator.gain=1"], "estimator.gain"),
