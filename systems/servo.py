@@ -583,9 +583,9 @@ class OperationalSpaceServo(LeafSystem):
                 discrete_state.get_mutable_value(self._integral_index)[:] = self.IntegrateError(
                     integral, error, bool(status_bits & STATUS_TORQUE_SATURATED)
                 )
-            null_space = self.CalcNullSpaceForce(
-                model, x[self._nq :], self._plant.CalcBiasTerm(self._plant_context) if model.has_null_space else None
-            )
+            # For a system that replaces Jᵀ F (the allocator): N_T (g − k_vn A v). The allocator's
+            # split is tested with this term; N_T b there is left for a later change (see README).
+            null_space = self.CalcNullSpaceForce(model, x[self._nq :])
             if math.isfinite(null_space.sum()):
                 discrete_state.get_mutable_value(self._null_space_index)[:] = null_space
             status = status_bits
