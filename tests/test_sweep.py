@@ -242,6 +242,7 @@ def test_report_simulates_its_runs_on_the_cluster_with_the_serial_results(
         held_object_study=False,
         tree_study=False,
         robustness_study=False,
+        singularity_study=False,
         overrides=[SHORT],
         client=cluster,
     )
