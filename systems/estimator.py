@@ -6,6 +6,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
+from systems.compiled_kernel import COMPILED_SETTINGS, load_kernel
 from systems.operational_frames import OperationalFrameConfig, OperationalFrames
 from systems.operational_space import OperationalSpaceModel, operational_space_model
 
@@ -18,16 +19,22 @@ class DynamicParameterEstimatorConfig:
         rate: update rate, Hz. The model is held constant between updates.
         max_effective_inertia: bound on every eigenvalue of Λ (kg, or kg·m² for rotations); the
             singularity threshold ε = 1/max_effective_inertia of `bounded_inverse`.
+        compiled: "auto": A, J and g come from the kernel compiled from the controller plant
+            (`systems/compiled_kernel.py`) when one can be had, else from Drake, logged;
+            "never": always from Drake.
     """
 
     rate: float = 100.0
     max_effective_inertia: float = 500.0
+    compiled: str = "auto"
 
     def validate(self) -> None:
         if not (np.isfinite(self.rate) and self.rate > 0):
             raise ValueError(f"estimator.rate={self.rate!r} must be a positive number of Hz")
         if not (np.isfinite(self.max_effective_inertia) and self.max_effective_inertia > 0):
             raise ValueError(f"estimator.max_effective_inertia={self.max_effective_inertia!r} must be positive")
+        if self.compiled not in COMPILED_SETTINGS:
+            raise ValueError(f"estimator.compiled={self.compiled!r} is not one of {', '.join(COMPILED_SETTINGS)}")
 
 
 class DynamicParameterEstimator(LeafSystem):
@@ -71,6 +78,9 @@ class DynamicParameterEstimator(LeafSystem):
         self._epsilon = 1.0 / config.max_effective_inertia
         self._num_positions = plant.num_positions()
         nx = plant.num_multibody_states()
+        self._kernel = None
+        if config.compiled == "auto":
+            self._kernel = load_kernel(plant, frames, setting="estimator.compiled")
         self._state_port = self.DeclareVectorInputPort(name="estimated_state", size=nx)
         initial = self._evaluate(0.0, plant.GetPositionsAndVelocities(self._plant_context))
         self._model_index = self.DeclareAbstractState(AbstractValue.Make(initial))
@@ -96,7 +106,16 @@ class DynamicParameterEstimator(LeafSystem):
     def get_operational_model_output_port(self):
         return self.get_output_port(0)
 
+    @property
+    def compiled(self) -> bool:
+        """Whether A, J and g come from a compiled kernel (see the config's `compiled`)."""
+        return self._kernel is not None
+
     def _evaluate(self, time: float, x: np.ndarray) -> OperationalSpaceModel:
+        q = x[: self._num_positions]
+        if self._kernel is not None:
+            A, g, J = self._kernel.estimator_terms(q)
+            return operational_space_model(time=time, q=q, A=A, J=J, g=g, epsilon=self._epsilon)
         context = self._plant_context
         self._plant.SetPositions(context, x[: self._num_positions])
         A = self._plant.CalcMassMatrix(context)

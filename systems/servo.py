@@ -7,6 +7,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
+from systems.compiled_kernel import COMPILED_SETTINGS, CompiledServoLaw, load_kernel
 from systems.joints import joint_effort_limits
 from systems.operational_frames import OperationalFrameConfig, OperationalFrames
 from systems.operational_space import (
@@ -73,12 +74,18 @@ class OperationalSpaceServoConfig:
         null_space_damping: k_vn of the dissipative null-space torque −k_vn A v (eq. 10), 1/s.
         saturate_torques: clamp Γ to the controller model's effort limits (the plant would
             otherwise clamp silently); the `status` output reports when it happens.
+        compiled: "auto": the tick runs in a kernel compiled from the controller plant
+            (`systems/compiled_kernel.py`) when a C compiler is present and the model's joints
+            are covered (revolute, prismatic, weld), else Drake's evaluation below, logged;
+            "never": always Drake's evaluation (not "off", which YAML reads as false). An
+            augmented object's servo always uses Drake's.
     """
 
     rate: float = 1000.0
     tasks: list[TaskGainsConfig] = dataclasses.field(default_factory=lambda: [TaskGainsConfig()])
     null_space_damping: float = 10.0
     saturate_torques: bool = True
+    compiled: str = "auto"
 
 
 def _gain_matrix(values, name: str, R_WT: np.ndarray, rows: np.ndarray) -> np.ndarray:
@@ -157,6 +164,8 @@ class OperationalSpaceServo(LeafSystem):
             raise ValueError(f"servo.rate={config.rate!r} must be a positive number of Hz")
         if not np.isfinite(config.null_space_damping) or config.null_space_damping < 0:
             raise ValueError(f"servo.null_space_damping={config.null_space_damping!r} must be >= 0")
+        if config.compiled not in COMPILED_SETTINGS:
+            raise ValueError(f"servo.compiled={config.compiled!r} is not one of {', '.join(COMPILED_SETTINGS)}")
         self._plant = plant
         self._plant_context = plant.CreateDefaultContext()
         self._frames = OperationalFrames(plant, frames)
@@ -276,6 +285,59 @@ class OperationalSpaceServo(LeafSystem):
         # the scenario's initial one).
         self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
         self.DeclarePeriodicDiscreteUpdateEvent(1.0 / config.rate, 0.0, self._update)
+        self._compiled = self._make_compiled_law(plant, frames)
+
+    # ---- compiled tick (systems/compiled_kernel.py): the same law as CalcControl, in C --------
+    def _make_compiled_law(self, plant, frames):
+        if self._config.compiled == "never" or self._augmented:
+            return None
+        kernel = load_kernel(plant, frames)
+        if kernel is None:
+            return None
+        parameters = {
+            "Kp": self._Kp,
+            "Kv": self._Kv,
+            "Omega": self._Omega,
+            "Omega_Kp": self._Omega_Kp,
+            "Omega_Kv": self._Omega_Kv,
+            "damping": self._damping,
+            "Omega_bar_gain": self._Omega_bar_gain,
+            "Omega_bar_Kf": self._Omega_bar_Kf,
+            "torque_lower": self._torque_lower,
+            "torque_upper": self._torque_upper,
+            "torque_middle": self._torque_middle,
+            "torque_half_range": self._torque_half_range,
+            "null_space_damping": self._config.null_space_damping,
+            "has_force": float(self._has_force),
+            "saturate": float(self._saturate),
+        }
+        return CompiledServoLaw(kernel, parameters, num_task_frames=self._task_frames)
+
+    @property
+    def compiled(self) -> bool:
+        """Whether the tick runs in a compiled kernel (see OperationalSpaceServoConfig.compiled)."""
+        return self._compiled is not None
+
+    def _compiled_update(self, context, discrete_state):
+        law = self._compiled
+        if self._has_force:
+            desired_wrench = self._desired_wrench_port.Eval(context)
+            measured_wrench = self._measured_wrench_port.Eval(context)
+        else:
+            desired_wrench = measured_wrench = self._zero_wrench
+        status = law.tick(
+            self._state_port.Eval(context),
+            self._model_port.Eval(context),
+            self._desired_motion_port.Eval(context),
+            desired_wrench,
+            measured_wrench,
+        )
+        if not status & STATUS_NON_FINITE_HELD:
+            discrete_state.get_mutable_value(self._torque_index)[:] = law.Gamma
+            discrete_state.get_mutable_value(self._force_index)[:] = law.F
+        discrete_state.get_mutable_value(self._status_index)[0] = status
+
+    # ---- end of the compiled tick ----------------------------------------------------------------
 
     # Port getters, Drake style.
     def get_estimated_state_input_port(self):
@@ -467,6 +529,9 @@ class OperationalSpaceServo(LeafSystem):
         self._update(context, state.get_mutable_discrete_state())
 
     def _update(self, context, discrete_state):
+        if self._compiled is not None:
+            self._compiled_update(context, discrete_state)
+            return
         x = self._state_port.Eval(context)
         if not math.isfinite(x.sum()):
             # pydrake's state setters raise SystemExit on NaN: hold the last command.

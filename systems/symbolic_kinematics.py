@@ -422,3 +422,127 @@ def analyze_tree_kinematics(topology: TreeTopology, *, tolerance: float = DEFAUL
     return TreeKinematicsAnalysis(
         topology=topology, submodels=submodels, tree=derive_tree_kinematics(topology, tolerance=tolerance)
     )
+
+
+# ------------------------------------------------------------------ dynamics for compiled kernels
+
+
+class GraphScalar:
+    """A scalar recorded into an ExpressionGraph: arithmetic on it adds (interned) nodes.
+
+    The scalar-generic recursions of `systems.recursive_dynamics` run on it to build the closed
+    forms of the servo's and the estimator's terms; results that fold to constants come back as
+    Python floats.
+    """
+
+    __slots__ = ("graph", "node")
+
+    def __init__(self, graph: ExpressionGraph, node: int):
+        self.graph = graph
+        self.node = node
+
+    def _wrap(self, node: int):
+        if self.graph.is_constant(node):
+            return self.graph.constant_value(node)
+        return GraphScalar(self.graph, node)
+
+    def __add__(self, other):
+        if isinstance(other, GraphScalar):
+            return self._wrap(self.graph.add(0.0, [(1.0, self.node), (1.0, other.node)]))
+        return self._wrap(self.graph.add(float(other), [(1.0, self.node)]))
+
+    __radd__ = __add__
+
+    def __sub__(self, other):
+        if isinstance(other, GraphScalar):
+            return self._wrap(self.graph.add(0.0, [(1.0, self.node), (-1.0, other.node)]))
+        return self._wrap(self.graph.add(-float(other), [(1.0, self.node)]))
+
+    def __rsub__(self, other):
+        return self._wrap(self.graph.add(float(other), [(-1.0, self.node)]))
+
+    def __mul__(self, other):
+        if isinstance(other, GraphScalar):
+            return self._wrap(self.graph.multiply(1.0, [(self.node, 1), (other.node, 1)]))
+        return self._wrap(self.graph.scale(float(other), self.node))
+
+    __rmul__ = __mul__
+
+    def __neg__(self):
+        return self._wrap(self.graph.negate(self.node))
+
+    def sin(self):
+        return self._wrap(self.graph.sin(self.node))
+
+    def cos(self):
+        return self._wrap(self.graph.cos(self.node))
+
+
+@dataclasses.dataclass
+class SymbolicDynamics:
+    """The closed forms of a tree's servo and estimator terms, one cleaned graph.
+
+    The graph's variables are the state x = [q; v]: variable i is x[i].
+
+    Attributes:
+        model: the tree (`systems.recursive_dynamics.TreeModel`) they were derived from.
+        graph: the expression DAG.
+        frames: per operational frame {"R": 3×3, "p": (3,), "J": 6×nv, "Jdot_v": (6,)} node ids.
+        b: (nv,) node ids of the bias term C(q, v) v.
+        A: nv×nv node ids of the mass matrix; g: (nv,) of the paper's gravity vector −τ_g.
+        derivation_seconds: the recursions on the graph.
+    """
+
+    model: object
+    graph: ExpressionGraph
+    frames: list
+    b: np.ndarray
+    A: np.ndarray
+    g: np.ndarray
+    derivation_seconds: float
+
+    def count(self, part: str = "servo") -> OperationCount:
+        """Operations (after CSE) of "servo" (poses, J, J̇v, b) or "estimator" (A, J, g)."""
+        return self.graph.count(self.roots(part))
+
+    def roots(self, part: str) -> np.ndarray:
+        if part == "servo":
+            arrays = [f[k].ravel() for f in self.frames for k in ("R", "p", "J", "Jdot_v")] + [self.b]
+        elif part == "estimator":
+            arrays = [self.A.ravel(), self.g] + [f["J"].ravel() for f in self.frames]
+        else:
+            raise ValueError(f"part={part!r} is not 'servo' or 'estimator'")
+        return np.concatenate(arrays).astype(np.int64)
+
+
+def derive_dynamics(model, *, tolerance: float = DEFAULT_TOLERANCE) -> SymbolicDynamics:
+    """Poses, J, J̇v of the operational frames, b(q, v), A(q) and g(q) of a TreeModel, as closed forms.
+
+    The recursions of `systems.recursive_dynamics` (checked against Drake's CalcBiasTerm,
+    CalcMassMatrix, CalcGravityGeneralizedForces, CalcJacobianSpatialVelocity and
+    CalcBiasSpatialAcceleration in the tests) run on GraphScalars, so every operation is one
+    interned, cleaned node and shared terms are computed once.
+    """
+    from systems import recursive_dynamics as rd
+
+    start = time.perf_counter()
+    nx = model.num_positions + model.num_velocities
+    graph = ExpressionGraph([(Variable(f"x[{i}]"), i) for i in range(nx)], tolerance)
+    x = [GraphScalar(graph, graph.variable(i)) for i in range(nx)]
+    states = rd.outward(model, x)
+
+    def nodes(values) -> np.ndarray:
+        array = np.asarray(values, dtype=object)
+        flat = [v.node if isinstance(v, GraphScalar) else graph.constant(float(v)) for v in array.ravel()]
+        return np.array(flat, dtype=np.int64).reshape(array.shape)
+
+    frames = []
+    for k in range(len(model.frames)):
+        R, p, J, Jdot_v = rd.frame_kinematics(model, states, k)
+        frames.append({"R": nodes(R).reshape(3, 3), "p": nodes(p), "J": nodes(J), "Jdot_v": nodes(Jdot_v)})
+    b = nodes(rd.bias_term(model, states))
+    A = nodes(rd.mass_matrix(model, states))
+    g = nodes(rd.gravity_vector(model, states))
+    return SymbolicDynamics(
+        model=model, graph=graph, frames=frames, b=b, A=A, g=g, derivation_seconds=time.perf_counter() - start
+    )

@@ -1,0 +1,365 @@
+"""Compiled kernels against Drake's own evaluation, which stays the reference.
+
+* the scalar-generic recursions (`systems/recursive_dynamics.py`) on floats against Drake's
+  CalcBiasTerm, CalcMassMatrix, CalcGravityGeneralizedForces, CalcJacobianSpatialVelocity,
+  CalcBiasSpatialAcceleration and frame poses, for every built-in model and a model built here
+  (prismatic and revolute joints on oblique axes, rpy joint origins, a branch, welds, offset frames);
+* the compiled terms (C generated from the closed forms) against the same, and the compiled servo
+  tick against `OperationalSpaceServo.CalcControl` (motion, force control, null space, saturation,
+  non-finite inputs);
+* the cache (a second load compiles nothing) and the fallbacks (no compiler, a floating base);
+* every built-in scenario's metrics with kernels on and off.
+"""
+
+import dataclasses
+import logging
+import math
+
+import numpy as np
+import pytest
+from pydrake.multibody.tree import JacobianWrtVariable
+
+from diagrams.builder import operational_frames
+from diagrams.robot import make_controller_plant
+from diagrams.run import run_scenario
+from diagrams.scenario import RobotConfig, builtin_scenarios, load_scenario
+from systems import compiled_kernel
+from systems.compiled_kernel import load_kernel
+from systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
+from systems.operational_space import operational_space_model
+from systems.recursive_dynamics import (
+    TreeModel,
+    UnsupportedModel,
+    bias_term,
+    frame_kinematics,
+    gravity_vector,
+    mass_matrix,
+    outward,
+)
+from systems.servo import OperationalSpaceServo, OperationalSpaceServoConfig, TaskGainsConfig
+
+# Both sides compute the same quantities in a different order of floating-point operations: they
+# agree to round-off, ~1e-15 relative (measured ≤ 1.2e-13 absolute on the torso's A, entries ~10).
+# The issue's bound is 1e-12; relative to each quantity's largest entry (at least 1).
+AGREEMENT = 1e-12
+
+needs_compiler = pytest.mark.skipif(compiled_kernel.compiler_command() is None, reason="no C compiler (cc)")
+
+# A model no file of ours has: a prismatic joint on an oblique axis, revolute joints on oblique
+# axes with rpy origins, a branch, a welded link with an rpy origin, masses off the joint axes.
+_LINK = (
+    '<link name="{name}"><inertial><origin xyz="{com}" rpy="0.1 0.2 0.3"/><mass value="{mass}"/>'
+    '<inertia ixx="0.03" iyy="0.025" izz="0.02" ixy="0.001" ixz="-0.002" iyz="0.003"/></inertial></link>'
+)
+TEST_ROBOT_URDF = "\n".join(
+    [
+        '<robot name="kernel_test_robot">',
+        '<link name="base"/>',
+        _LINK.format(name="slider", com="0.05 0 0.02", mass=2.0),
+        _LINK.format(name="upper", com="0.1 0.02 0", mass=1.5),
+        _LINK.format(name="lower", com="0.15 0 -0.01", mass=1.0),
+        _LINK.format(name="wrist", com="0 0.03 0.02", mass=0.5),
+        _LINK.format(name="branch", com="0.1 0 0", mass=0.7),
+        _LINK.format(name="tip", com="0.01 0 0.02", mass=0.2),
+        '<joint name="slide" type="prismatic"><parent link="base"/><child link="slider"/>'
+        '<origin xyz="0 0 0.3" rpy="0 0.2 0"/><axis xyz="1 0 1"/>'
+        '<limit lower="-0.5" upper="0.5" effort="200" velocity="1"/></joint>',
+        '<joint name="shoulder" type="revolute"><parent link="slider"/><child link="upper"/>'
+        '<origin xyz="0.1 0 0.05" rpy="0.3 -0.1 0.5"/><axis xyz="0 1 1"/>'
+        '<limit lower="-3" upper="3" effort="80" velocity="2"/></joint>',
+        '<joint name="elbow" type="revolute"><parent link="upper"/><child link="lower"/>'
+        '<origin xyz="0.3 0 0" rpy="0 0 0.7"/><axis xyz="0 0 1"/>'
+        '<limit lower="-3" upper="3" effort="60" velocity="2"/></joint>',
+        '<joint name="wrist_weld" type="fixed"><parent link="lower"/><child link="wrist"/>'
+        '<origin xyz="0.25 0.01 0" rpy="1.5707963267948966 0 0.4"/></joint>',
+        '<joint name="wrist_roll" type="revolute"><parent link="wrist"/><child link="tip"/>'
+        '<origin xyz="0 0 0.05"/><axis xyz="1 0 0"/><limit lower="-3" upper="3" effort="20" velocity="3"/></joint>',
+        '<joint name="branch_joint" type="revolute"><parent link="slider"/><child link="branch"/>'
+        '<origin xyz="0 0.1 0" rpy="-0.4 0 0"/><axis xyz="1 0 0"/>'
+        '<limit lower="-3" upper="3" effort="40" velocity="2"/></joint>',
+        "</robot>",
+    ]
+)
+TEST_ROBOT_FRAMES = [
+    OperationalFrameConfig(frame="tip", offset=[0.02, -0.01, 0.08], rpy=[0.2, -0.3, 0.1]),
+    OperationalFrameConfig(frame="branch", offset=[0.2, 0.0, 0.0], directions=["wx", "vy", "vz"]),
+]
+
+
+@pytest.fixture(scope="module")
+def test_robot(tmp_path_factory):
+    path = tmp_path_factory.mktemp("kernel_robot") / "kernel_test_robot.urdf"
+    path.write_text(TEST_ROBOT_URDF)
+    return make_controller_plant(RobotConfig(file=str(path))), TEST_ROBOT_FRAMES
+
+
+def _builtin_models():
+    models = {}
+    for name in sorted(builtin_scenarios()):
+        scenario = load_scenario(name)
+        models[name] = (make_controller_plant(scenario.robots), operational_frames(scenario))
+    return models
+
+
+@pytest.fixture(scope="module")
+def models(test_robot):
+    """name -> (controller plant, operational frames): every built-in scenario's and the test robot."""
+    return {**_builtin_models(), "test_robot": test_robot}
+
+
+MODEL_NAMES = sorted(builtin_scenarios()) + ["test_robot"]
+
+
+def _random_states(plant, count, seed):
+    rng = np.random.default_rng(seed)
+    lower = np.maximum(plant.GetPositionLowerLimits(), -2.5)
+    upper = np.minimum(plant.GetPositionUpperLimits(), 2.5)
+    for _ in range(count):
+        yield np.concatenate([rng.uniform(lower, upper), rng.uniform(-2.0, 2.0, plant.num_velocities())])
+
+
+def _drake_reference(plant, frames, x):
+    """Drake's evaluation of every term the kernels compute, at the state x."""
+    context = plant.CreateDefaultContext()
+    plant.SetPositionsAndVelocities(context, x)
+    stacked = OperationalFrames(plant, frames)
+    world = plant.world_frame()
+    per_frame = []
+    for k, config in enumerate(frames):
+        frame = resolve_frame(plant, config.frame, config.model_instance)
+        R_WO, p_WO = stacked.pose(context, k)
+        offset = np.asarray(config.offset, dtype=float)
+        A_WO = plant.CalcBiasSpatialAcceleration(context, JacobianWrtVariable.kV, frame, offset, world, world)
+        per_frame.append({"R": R_WO, "p": p_WO, "J": stacked.full_jacobian(context, k), "Jdot_v": A_WO.get_coeffs()})
+    return {
+        "frames": per_frame,
+        "b": plant.CalcBiasTerm(context),
+        "A": plant.CalcMassMatrix(context),
+        "g": -plant.CalcGravityGeneralizedForces(context),
+        "J": stacked.jacobian(context),
+    }
+
+
+def _assert_agrees(actual, expected, what):
+    scale = max(1.0, float(np.max(np.abs(expected))))
+    np.testing.assert_allclose(actual, expected, rtol=0, atol=AGREEMENT * scale, err_msg=what)
+
+
+@pytest.mark.parametrize("name", MODEL_NAMES)
+def test_recursions_match_drake(models, name):
+    plant, frames = models[name]
+    model = TreeModel.from_plant(plant, frames)
+    for x in _random_states(plant, 5, seed=1):
+        reference = _drake_reference(plant, frames, x)
+        states = outward(model, list(x))
+        _assert_agrees(np.array(bias_term(model, states)), reference["b"], f"{name} b")
+        _assert_agrees(np.array(mass_matrix(model, states), dtype=float), reference["A"], f"{name} A")
+        _assert_agrees(np.array(gravity_vector(model, states), dtype=float), reference["g"], f"{name} g")
+        for k, expected in enumerate(reference["frames"]):
+            R, p, J, Jdot_v = frame_kinematics(model, states, k)
+            _assert_agrees(np.array(R).reshape(3, 3), expected["R"], f"{name} R_WO[{k}]")
+            _assert_agrees(np.array(p), expected["p"], f"{name} p_WO[{k}]")
+            _assert_agrees(np.array(J, dtype=float), expected["J"], f"{name} J[{k}]")
+            _assert_agrees(np.array(Jdot_v), expected["Jdot_v"], f"{name} Jdot_v[{k}]")
+
+
+@needs_compiler
+@pytest.mark.parametrize("name", MODEL_NAMES)
+def test_compiled_terms_match_drake(models, name):
+    plant, frames = models[name]
+    kernel = load_kernel(plant, frames)
+    assert kernel is not None
+    for x in _random_states(plant, 20, seed=2):
+        reference = _drake_reference(plant, frames, x)
+        per_frame, b = kernel.servo_terms(x)
+        _assert_agrees(b, reference["b"], f"{name} b")
+        for k, expected in enumerate(reference["frames"]):
+            for key in ("R", "p", "J", "Jdot_v"):
+                _assert_agrees(per_frame[k][key], expected[key], f"{name} {key}[{k}]")
+        A, g, J = kernel.estimator_terms(x[: plant.num_positions()])
+        _assert_agrees(A, reference["A"], f"{name} A")
+        _assert_agrees(g, reference["g"], f"{name} g")
+        _assert_agrees(J, reference["J"], f"{name} stacked J")
+
+
+def _servo_pair(plant, frames, config):
+    compiled = OperationalSpaceServo(plant=plant, frames=frames, config=config)
+    reference = OperationalSpaceServo(plant=plant, frames=frames, config=dataclasses.replace(config, compiled="never"))
+    assert compiled.compiled and not reference.compiled
+    return compiled, reference
+
+
+def _desired(rng, k):
+    """Random desired motions (a rotation up to ~2 rad away, positions, velocities) and wrenches."""
+    from pydrake.math import RotationMatrix
+
+    blocks = []
+    for _ in range(k):
+        R = RotationMatrix.MakeFromOneVector(rng.normal(size=3), 2).matrix()
+        blocks.append(np.concatenate([R.ravel(), rng.uniform(-1, 1, 3), rng.normal(size=6), rng.normal(size=6)]))
+    return np.concatenate(blocks), rng.normal(size=6 * k) * 10, rng.normal(size=6 * k) * 10
+
+
+CASES = {
+    # name: (model, servo config)
+    "puma motion": ("puma_free_motion", OperationalSpaceServoConfig()),
+    "puma force": (
+        "puma_surface_force",
+        OperationalSpaceServoConfig(tasks=[TaskGainsConfig(force_directions=["vz"], task_frame_rpy=[0.1, 0.2, 0.3])]),
+    ),
+    "iiwa null space": ("iiwa_redundant", OperationalSpaceServoConfig(null_space_damping=7.0)),
+    "tree two frames": ("tree_five_link", OperationalSpaceServoConfig()),
+    "test robot": (
+        "test_robot",
+        OperationalSpaceServoConfig(tasks=[TaskGainsConfig(kp=[100, 200, 300, 400, 500, 600])]),
+    ),
+}
+
+
+@needs_compiler
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_compiled_tick_matches_calc_control(models, case):
+    name, config = CASES[case]
+    plant, frames = models[name]
+    compiled, reference = _servo_pair(plant, frames, config)
+    law = compiled._compiled
+    rng = np.random.default_rng(3)
+    k = compiled.task_frame_count
+    estimator_frames = OperationalFrames(plant, frames)
+    context = plant.CreateDefaultContext()
+    saturated_seen = unsaturated_seen = 0
+    for i, x in enumerate(_random_states(plant, 30, seed=4)):
+        # The estimator's model at a nearby configuration (it is held between updates).
+        plant.SetPositions(context, x[: plant.num_positions()] + rng.normal(scale=0.01, size=plant.num_positions()))
+        model = operational_space_model(
+            time=0.0,
+            q=x[: plant.num_positions()],
+            A=plant.CalcMassMatrix(context),
+            J=estimator_frames.jacobian(context),
+            g=-plant.CalcGravityGeneralizedForces(context),
+            epsilon=1 / 500.0,
+        )
+        desired_motion, desired_wrench, measured_wrench = _desired(rng, k)
+        if i % 2:
+            # Every other tick the reference is where the frames are, at rest: torques within limits.
+            plant.SetPositions(context, x[: plant.num_positions()])
+            for j in range(k):
+                R_WO, p_WO = estimator_frames.pose(context, j)
+                desired_motion[24 * j : 24 * j + 24] = np.concatenate([R_WO.ravel(), p_WO, np.zeros(12)])
+        Gamma, F, saturated, _ = reference.CalcControl(
+            x=x,
+            model=model,
+            desired_motion=desired_motion,
+            desired_wrench=desired_wrench,
+            measured_wrench=measured_wrench,
+        )
+        status = law.tick(x, model, desired_motion, desired_wrench, measured_wrench)
+        assert status == (1 if saturated else 0)
+        saturated_seen += saturated
+        unsaturated_seen += not saturated
+        _assert_agrees(law.F, F, f"{case} F")
+        _assert_agrees(law.Gamma, Gamma, f"{case} Gamma")
+    # The random references drive the torques past the limits on some ticks and not on others.
+    assert saturated_seen > 0 and unsaturated_seen > 0
+
+
+@needs_compiler
+def test_compiled_tick_holds_on_non_finite_input(models):
+    plant, frames = models["puma_free_motion"]
+    compiled, _ = _servo_pair(plant, frames, OperationalSpaceServoConfig())
+    law = compiled._compiled
+    rng = np.random.default_rng(5)
+    x = next(_random_states(plant, 1, seed=6))
+    context = plant.CreateDefaultContext()
+    plant.SetPositions(context, x[:6])
+    model = operational_space_model(
+        time=0.0,
+        q=x[:6],
+        A=plant.CalcMassMatrix(context),
+        J=OperationalFrames(plant, frames).jacobian(context),
+        g=-plant.CalcGravityGeneralizedForces(context),
+        epsilon=1 / 500.0,
+    )
+    desired_motion, wrench, _ = _desired(rng, 1)
+    assert law.tick(x, model, desired_motion, wrench, wrench) in (0, 1)
+    held = law.Gamma.copy(), law.F.copy()
+    infinite_motion = np.where(np.arange(24) == 10, np.inf, desired_motion)
+    for bad_x, bad_motion in ((np.where(np.arange(12) == 7, np.nan, x), desired_motion), (x, infinite_motion)):
+        assert law.tick(bad_x, model, bad_motion, wrench, wrench) == 2  # STATUS_NON_FINITE_HELD
+        np.testing.assert_array_equal(law.Gamma, held[0])  # the last finite command, bit for bit
+        np.testing.assert_array_equal(law.F, held[1])
+
+
+@needs_compiler
+def test_cache_second_load_compiles_nothing(test_robot, tmp_path, monkeypatch):
+    plant, frames = test_robot
+    monkeypatch.setenv("OPSPACE_CACHE_DIR", str(tmp_path))
+    first = load_kernel(plant, frames)
+    assert first is not None and not first.build.cached and first.build.compilation_seconds > 0
+    # Only the finished files are left (the build directory is removed; the rename is atomic).
+    assert sorted(p.suffix for p in tmp_path.iterdir()) == [".c", ".so"]
+    monkeypatch.setenv("CC", "/nonexistent/cc")  # a second load must not need the compiler
+    second = load_kernel(plant, frames)
+    assert second is not None and second.build.cached and second.build.total_seconds == 0
+    x = next(_random_states(plant, 1, seed=7))
+    np.testing.assert_array_equal(second.servo_terms(x)[1], first.servo_terms(x)[1])
+
+
+def test_fallback_without_compiler_is_logged(test_robot, tmp_path, monkeypatch, caplog):
+    plant, frames = test_robot
+    monkeypatch.setenv("OPSPACE_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv("CC", "/nonexistent/cc")
+    with caplog.at_level(logging.WARNING, logger="opspace.kernels"):
+        servo = OperationalSpaceServo(plant=plant, frames=frames, config=OperationalSpaceServoConfig())
+    assert not servo.compiled
+    assert any("no C compiler" in record.getMessage() for record in caplog.records)
+
+
+def test_unsupported_joint_falls_back(floating_upper_body, caplog):
+    frame = floating_upper_body.GetBodyByName("pelvis").body_frame().name()
+    frames = [OperationalFrameConfig(frame=frame)]
+    with pytest.raises(UnsupportedModel, match="quaternion_floating"):
+        TreeModel.from_plant(floating_upper_body, frames)
+    with caplog.at_level(logging.WARNING, logger="opspace.kernels"):
+        assert load_kernel(floating_upper_body, frames) is None
+    assert any("Drake's evaluation runs" in record.getMessage() for record in caplog.records)
+
+
+def test_bad_compiled_setting_is_named(models):
+    plant, frames = models["puma_free_motion"]
+    for value in ("sometimes", False):  # False: what YAML makes of an unquoted `off`
+        with pytest.raises(ValueError, match=r"servo\.compiled="):
+            OperationalSpaceServo(plant=plant, frames=frames, config=OperationalSpaceServoConfig(compiled=value))
+
+
+# Each scenario runs 0.3 s with kernels (servo and estimator) on and off. The two evaluations differ
+# by round-off (1e-15 relative), which the closed loop carries over 300 ticks to at most 3e-14 rad
+# in q and 3e-10 N·m in τ (measured); the metrics (errors, torque ratios, margins) must agree to
+# 1e-9 relative, a thousand times that, and far below any physical significance.
+SCENARIO_SECONDS = 0.3
+METRIC_AGREEMENT = 1e-9
+
+
+@needs_compiler
+@pytest.mark.parametrize("name", sorted(builtin_scenarios()))
+def test_scenario_metrics_unchanged_with_kernels(name):
+    results = {}
+    for setting in ("auto", "never"):
+        scenario = load_scenario(
+            name, [f"duration={SCENARIO_SECONDS}", f"servo.compiled={setting}", f"estimator.compiled={setting}"]
+        )
+        results[setting] = run_scenario(scenario)
+    on, off = results["auto"], results["never"]
+    assert on.built.estimator.compiled and not off.built.estimator.compiled
+    assert on.built.servo.compiled == (not on.built.servo.augmented_object)
+    np.testing.assert_allclose(on.log["q"], off.log["q"], rtol=0, atol=1e-12)
+    for key, value in off.metrics.items():
+        if key in ("wall_time", "real_time_factor"):
+            continue
+        if not isinstance(value, float):
+            assert on.metrics[key] == value, key
+            continue
+        if math.isnan(value):
+            assert math.isnan(on.metrics[key]), key
+            continue
+        np.testing.assert_allclose(on.metrics[key], value, rtol=METRIC_AGREEMENT, atol=1e-12, err_msg=key)
