@@ -44,6 +44,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from diagrams.builder import build_diagram
 from diagrams.robot import add_robot, apply_initial_positions, make_controller_plant, make_parser
+from diagrams.run import collect_log, compute_metrics
 from diagrams.scenario import load_scenario
 from systems.estimator import DynamicParameterEstimator
 from systems.servo import OperationalSpaceServo
@@ -51,7 +52,9 @@ from systems.servo import OperationalSpaceServo
 # Estimator rates of the real-time-factor sweep, Hz; the scenario's own rate is added (first).
 ESTIMATOR_RATES = (1000.0, 200.0, 100.0, 50.0, 10.0)
 # The issue's target for ours/IDC real-time factor at the scenario's default settings.
-TARGET_RATIO = 0.6
+TARGET_RATIO = 0.7
+# Overrides that switch the compiled kernels off (servo and estimator): Drake's evaluation.
+KERNELS_OFF = ("servo.compiled=never", "estimator.compiled=never")
 # Simulated time at which the per-call benchmarks take their state (mid-way through the first move).
 MICRO_STATE_TIME = 0.8
 # Wall time of one block of calls in the per-call benchmarks, s.
@@ -170,15 +173,19 @@ class Cycle:
         return self._states[self._k]
 
 
-def make_micro_benchmarks(scenario, reference_states):
-    """name -> callable doing one call; the system under test at a mid-motion state."""
+def _servo_at_mid_motion(scenario):
     built = build_diagram(scenario=scenario)
     simulator = Simulator(built.diagram)
     simulator.Initialize()
     simulator.AdvanceTo(MICRO_STATE_TIME)
+    return built, simulator, built.servo.GetMyContextFromRoot(simulator.get_context())
+
+
+def make_micro_benchmarks(scenario, reference_states, scenario_name, overrides):
+    """name -> callable doing one call; the system under test at a mid-motion state."""
+    built, simulator, servo_context = _servo_at_mid_motion(scenario)
     root = simulator.get_context()
     servo = built.servo
-    servo_context = servo.GetMyContextFromRoot(root)
     x = servo.get_estimated_state_input_port().Eval(servo_context).copy()
     model = servo.get_operational_model_input_port().Eval(servo_context)
     desired_motion = servo.get_desired_motion_input_port().Eval(servo_context).copy()
@@ -195,6 +202,17 @@ def make_micro_benchmarks(scenario, reference_states):
         servo.EvalUniquePeriodicDiscreteUpdate(servo_context)
 
     benchmarks["servo_update"] = servo_update
+
+    # The same update with the kernels off (Drake's evaluation and numpy, the tested reference).
+    drake_scenario = load_scenario(scenario_name, [*overrides, *KERNELS_OFF])
+    drake_built, drake_simulator, drake_servo_context = _servo_at_mid_motion(drake_scenario)
+    drake_servo = drake_built.servo
+
+    def servo_update_kernels_off():
+        drake_servo_context.get_mutable_discrete_state(0)
+        drake_servo.EvalUniquePeriodicDiscreteUpdate(drake_servo_context)
+
+    benchmarks["servo_update_kernels_off"] = servo_update_kernels_off
 
     def servo_calc_control():
         servo.CalcControl(
@@ -313,7 +331,7 @@ def make_micro_benchmarks(scenario, reference_states):
 
     _check_micro_benchmarks(servo, servo_context, controller, controller_context)
     # The simulators own the contexts the closures use: keep them alive while the benchmarks run.
-    keepalive = (simulator, servo_simulator, estimator_simulator, hold_simulator)
+    keepalive = (simulator, servo_simulator, estimator_simulator, hold_simulator, drake_simulator)
     return benchmarks, keepalive
 
 
@@ -339,6 +357,8 @@ def time_block(call, count: int) -> float:
 MICRO_RATIOS = (
     # (name, numerator, denominator)
     ("servo update / IDC eval", "servo_update", "idc_eval"),
+    ("servo update, kernels off / IDC eval", "servo_update_kernels_off", "idc_eval"),
+    ("servo update / servo update, kernels off", "servo_update", "servo_update_kernels_off"),
     ("servo update / plant step", "servo_update", "plant_step"),
     ("servo CalcControl / IDC eval", "servo_calc_control", "idc_eval"),
     ("servo CalcControl / plant step", "servo_calc_control", "plant_step"),
@@ -352,8 +372,8 @@ MICRO_RATIOS = (
 )
 
 
-def run_micro(scenario, reference_states, rounds: int) -> dict:
-    benchmarks, keepalive = make_micro_benchmarks(scenario, reference_states)
+def run_micro(scenario, reference_states, rounds: int, scenario_name, overrides) -> dict:
+    benchmarks, keepalive = make_micro_benchmarks(scenario, reference_states, scenario_name, overrides)
     names = list(benchmarks)
     # Calibrate the block size of each benchmark to about MICRO_BLOCK_SECONDS (after a warm-up).
     counts = {}
@@ -384,13 +404,17 @@ def run_rtf(scenario_name, overrides, scenario, trajectory, repeats: int) -> dic
     idc_diagram, idc_plant, idc_robot, idc_logger = build_idc_diagram(scenario, trajectory)
     rates = [scenario.estimator.rate] + [r for r in ESTIMATOR_RATES if r != scenario.estimator.rate]
     variants = {}
-    for rate in rates:
+    for rate, extra in [(rate, ()) for rate in rates] + [(scenario.estimator.rate, KERNELS_OFF)]:
         label = f"estimator {rate:g} Hz" + (" (default)" if rate == scenario.estimator.rate else "")
         if rate == scenario.servo.rate:
             label += " = servo rate (all recomputed every tick)"
-        variant_scenario = load_scenario(scenario_name, [*overrides, f"estimator.rate={rate!r}"])
-        variants[label] = {"rate": rate, "diagram": build_diagram(scenario=variant_scenario).diagram}
+        if extra:
+            label += ", kernels off (Drake's evaluation)"
+        variant_scenario = load_scenario(scenario_name, [*overrides, f"estimator.rate={rate!r}", *extra])
+        built = build_diagram(scenario=variant_scenario)
+        variants[label] = {"rate": rate, "diagram": built.diagram, "built": built, "scenario": variant_scenario}
     labels = list(variants)
+    tracking_of = {}
     # Warm up the IDC diagram once and check that it tracks the trajectory.
     wall, simulator = timed_advance(idc_diagram, duration)
     log = idc_logger.FindLog(simulator.get_context())
@@ -407,7 +431,10 @@ def run_rtf(scenario_name, overrides, scenario, trajectory, repeats: int) -> dic
         before, _ = timed_advance(idc_diagram, duration)
         idc_walls.append(before)
         for label in order:
-            ours, _ = timed_advance(variants[label]["diagram"], duration)
+            ours, our_simulator = timed_advance(variants[label]["diagram"], duration)
+            if label not in tracking_of:
+                tracking_of[label] = _tracking(variants[label], our_simulator, ours)
+            del our_simulator
             after, _ = timed_advance(idc_diagram, duration)
             idc_walls.append(after)
             walls[label].append(ours)
@@ -423,13 +450,36 @@ def run_rtf(scenario_name, overrides, scenario, trajectory, repeats: int) -> dic
         "idc_real_time_factor": spread(duration / w for w in idc_walls),
         "variants": {},
     }
+    default, off = labels[0], labels[-1]
     for label in labels:
         result["variants"][label] = {
             "estimator_rate": variants[label]["rate"],
             "ratio": spread(ratios[label]),
             "real_time_factor": spread(duration / w for w in walls[label]),
+            "position_error_max": tracking_of[label]["metrics"]["position_error_max"],
+            "tool_tip_path_difference_from_kernels_off": float(
+                np.max(np.abs(tracking_of[label]["p"] - tracking_of[off]["p"]))
+            ),
         }
+    result["tracking_unchanged_tolerance"] = TRACKING_UNCHANGED
+    result["tracking_unchanged"] = bool(
+        result["variants"][default]["tool_tip_path_difference_from_kernels_off"] <= TRACKING_UNCHANGED
+    )
     return result
+
+
+# Kernels on and off must give the same tool-tip path to this (the issue's bound), m.
+TRACKING_UNCHANGED = 1e-6
+
+
+def _tracking(variant, simulator, wall) -> dict:
+    """The run's metrics and logged tool-tip positions (from its own first timed run)."""
+    built = variant["built"]
+    built.simulator = simulator
+    log = collect_log(built, variant["scenario"])
+    metrics = compute_metrics(log, built, variant["scenario"], wall)
+    built.simulator = None
+    return {"metrics": metrics, "p": log["p_measured"]}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -456,9 +506,17 @@ def print_report(report: dict) -> None:
         f"of {rtf['duration']:g} s simulated; target >= {rtf['target_ratio']}):"
     )
     width = max(len(label) for label in rtf["variants"])
-    print(f"  {'variant':<{width}}  {'ratio median [min, max]':<26}  RTF ours (info)")
+    head = "RTF ours (info)  max position error  Δ path vs off"
+    print(f"  {'variant':<{width}}  {'ratio median [min, max]':<26}  {head}")
     for label, v in rtf["variants"].items():
-        print(f"  {label:<{width}}  {format_spread(v['ratio']):<26}  {v['real_time_factor']['median']:.2f}")
+        print(
+            f"  {label:<{width}}  {format_spread(v['ratio']):<26}  {v['real_time_factor']['median']:<15.2f}  "
+            f"{1e3 * v['position_error_max']:.4f} mm          {v['tool_tip_path_difference_from_kernels_off']:.1e} m"
+        )
+    print(
+        f"  tool-tip path with kernels on equals kernels off to {rtf['tracking_unchanged_tolerance']:g} m: "
+        f"{rtf['tracking_unchanged']}"
+    )
     print(f"  IDC real-time factor (info): {format_spread(rtf['idc_real_time_factor'], 2)}")
     print(f"  IDC max joint tracking error of the logged trajectory: {rtf['idc_max_joint_tracking_error']:.2e} rad")
 
@@ -488,7 +546,7 @@ def main(argv=None) -> int:
     reference_states = [x[:, i] for i in range(0, x.shape[1], max(1, x.shape[1] // 500))]
     print(f"{args.scenario}: reference run, {scenario.duration:g} s in {reference_wall:.2f} s", file=sys.stderr)
 
-    micro = run_micro(scenario, reference_states, MICRO_ROUNDS_PER_REPEAT * args.repeats)
+    micro = run_micro(scenario, reference_states, MICRO_ROUNDS_PER_REPEAT * args.repeats, args.scenario, args.set)
     rtf = run_rtf(args.scenario, args.set, scenario, trajectory, args.repeats)
     report = {
         "benchmark": "bench_single_arm",

@@ -101,6 +101,11 @@ class CompiledKernel:
         self._estimator_terms = library.opspace_estimator_terms
         self._estimator_terms.argtypes = [pointer, pointer]
         self._estimator_terms.restype = None
+        self._estimator_model = library.opspace_estimator_model
+        self._estimator_model.argtypes = [pointer, ctypes.c_double, pointer]
+        self._estimator_model.restype = ctypes.c_int
+        self._model_out = np.empty(kernel_codegen.estimator_model_size(model))
+        self._model_address = self._model_out.ctypes.data
         self.tick_function = library.opspace_servo_tick
         self.tick_function.argtypes = [pointer] * 9
         self.tick_function.restype = ctypes.c_int
@@ -139,6 +144,43 @@ class CompiledKernel:
             )
             offset += block.size
         return frames, out[offset:]
+
+    def operational_model(self, time: float, q, epsilon: float):
+        """`operational_space_model` at the positions q, in one compiled call (None when A is not
+        positive definite there: the caller then keeps its own evaluation)."""
+        from systems.operational_space import OperationalSpaceModel
+
+        model = self.model
+        n, m = model.num_velocities, model.num_directions
+        self._state[: model.num_positions] = q
+        if not self._estimator_model(self._estimator_addresses[0], float(epsilon), self._model_address):
+            return None
+        out = self._model_out.copy()
+        arrays = {}
+        offset = 0
+        for name, shape in (
+            ("A", (n, n)),
+            ("A_inv", (n, n)),
+            ("J", (m, n)),
+            ("Lambda", (m, m)),
+            ("Jbar", (n, m)),
+            ("N_T", (n, n)),
+            ("g", (n,)),
+            ("p", (m,)),
+            ("N_T_g", (n,)),
+            ("N_T_A", (n, n)),
+        ):
+            size = int(np.prod(shape))
+            arrays[name] = out[offset : offset + size].reshape(shape)
+            offset += size
+        return OperationalSpaceModel(
+            time=float(time),
+            q=np.array(q, dtype=float),
+            has_null_space=bool(out[offset]),
+            min_singular_value=float(out[offset + 1]),
+            bounded=bool(out[offset + 2]),
+            **arrays,
+        )
 
     def estimator_terms(self, q) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(A, g, J) at the positions q: J the stacked Jacobian of the frames' kept rows."""

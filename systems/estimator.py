@@ -19,9 +19,10 @@ class DynamicParameterEstimatorConfig:
         rate: update rate, Hz. The model is held constant between updates.
         max_effective_inertia: bound on every eigenvalue of Λ (kg, or kg·m² for rotations); the
             singularity threshold ε = 1/max_effective_inertia of `bounded_inverse`.
-        compiled: "auto": A, J and g come from the kernel compiled from the controller plant
-            (`systems/compiled_kernel.py`) when one can be had, else from Drake, logged;
-            "never": always from Drake.
+        compiled: "auto": the model (A, J, g and every term of `operational_space_model`) comes
+            from the kernel compiled from the controller plant (`systems/compiled_kernel.py`) in
+            one call, when one can be had, else from Drake and numpy, logged; "never": always
+            from Drake and numpy.
     """
 
     rate: float = 100.0
@@ -108,14 +109,15 @@ class DynamicParameterEstimator(LeafSystem):
 
     @property
     def compiled(self) -> bool:
-        """Whether A, J and g come from a compiled kernel (see the config's `compiled`)."""
+        """Whether the model comes from a compiled kernel (see the config's `compiled`)."""
         return self._kernel is not None
 
     def _evaluate(self, time: float, x: np.ndarray) -> OperationalSpaceModel:
         q = x[: self._num_positions]
         if self._kernel is not None:
-            A, g, J = self._kernel.estimator_terms(q)
-            return operational_space_model(time=time, q=q, A=A, J=J, g=g, epsilon=self._epsilon)
+            model = self._kernel.operational_model(time, q, self._epsilon)
+            if model is not None:
+                return model
         context = self._plant_context
         self._plant.SetPositions(context, x[: self._num_positions])
         A = self._plant.CalcMassMatrix(context)

@@ -7,6 +7,9 @@
   J_WO (6×nv, row-major, rows [ω; v] in world), J̇v (6); then b(q, v) (nv). Straight-line code,
   one `const double` per node of the cleaned graph (each shared subexpression once).
 * `opspace_estimator_terms(x, out)`: A (nv×nv, row-major), g = −τ_g (nv), then each frame's J_WO.
+* `opspace_estimator_model(x, ε, out)`: the estimator's whole model from those terms, as
+  `systems.operational_space.operational_space_model` computes it (A⁻¹ through Cholesky, Λ by the
+  bounded inverse of J A⁻¹ Jᵀ through a cyclic Jacobi eigen-decomposition, J̄, N_T, p, N_T g, N_T A).
 * `opspace_servo_tick(...)`: the servo law of `OperationalSpaceServo.CalcControl` (non-augmented
   mode) on those terms, torque saturation and the non-finite checks: it reads the state, the
   desired motion and wrenches and the estimator's model, and writes Γ, F and the status, holding
@@ -45,7 +48,7 @@ _C_FUNCTIONS = {
 }
 
 # Bump when the generated code's meaning changes (part of the cache key with the sources' hash).
-CODE_VERSION = 1
+CODE_VERSION = 2
 
 
 def _literal(value: float) -> str:
@@ -320,6 +323,186 @@ int opspace_servo_tick(const double* restrict P, const double* restrict x, const
 """
 
 
+_ESTIMATOR = r"""
+/* ---- the estimator's low-rate model: systems.operational_space.operational_space_model ---- */
+
+/* Cyclic Jacobi eigen-decomposition of the symmetric k×k matrix S (destroyed): S = V diag(w) Vᵀ. */
+static void symmetric_eigen(int k, double* S, double* w, double* V) {
+  for (int i = 0; i < k * k; ++i) V[i] = (i % (k + 1) == 0) ? 1.0 : 0.0;
+  for (int sweep = 0; sweep < 60; ++sweep) {
+    double off = 0.0, total = 0.0;
+    for (int i = 0; i < k; ++i)
+      for (int j = 0; j < k; ++j) {
+        const double value = S[i * k + j] * S[i * k + j];
+        total += value;
+        if (i != j) off += value;
+      }
+    if (off <= 1e-36 * total) break;
+    for (int p = 0; p < k - 1; ++p)
+      for (int q = p + 1; q < k; ++q) {
+        const double apq = S[p * k + q];
+        if (apq == 0.0) continue;
+        const double theta = (S[q * k + q] - S[p * k + p]) / (2.0 * apq);
+        const double t = (theta >= 0.0 ? 1.0 : -1.0) / (fabs(theta) + sqrt(theta * theta + 1.0));
+        const double c = 1.0 / sqrt(t * t + 1.0), s = t * c;
+        for (int r = 0; r < k; ++r) { /* columns p, q */
+          const double sp = S[r * k + p], sq = S[r * k + q];
+          S[r * k + p] = c * sp - s * sq;
+          S[r * k + q] = s * sp + c * sq;
+        }
+        for (int r = 0; r < k; ++r) { /* rows p, q */
+          const double sp = S[p * k + r], sq = S[q * k + r];
+          S[p * k + r] = c * sp - s * sq;
+          S[q * k + r] = s * sp + c * sq;
+        }
+        S[p * k + q] = S[q * k + p] = 0.0;
+        for (int r = 0; r < k; ++r) {
+          const double vp = V[r * k + p], vq = V[r * k + q];
+          V[r * k + p] = c * vp - s * vq;
+          V[r * k + q] = s * vp + c * vq;
+        }
+      }
+  }
+  for (int i = 0; i < k; ++i) w[i] = S[i * k + i];
+}
+
+/* Inverse of the symmetric positive definite n×n A through its Cholesky factor; returns 0 when A
+   is not positive definite (then the caller falls back). */
+static int spd_inverse(const double* A, double* inverse) {
+  double L[NV * NV];
+  for (int i = 0; i < NV * NV; ++i) L[i] = 0.0;
+  for (int j = 0; j < NV; ++j) {
+    double d = A[j * NV + j];
+    for (int k = 0; k < j; ++k) d -= L[j * NV + k] * L[j * NV + k];
+    if (!(d > 0.0)) return 0;
+    const double ljj = sqrt(d);
+    L[j * NV + j] = ljj;
+    for (int i = j + 1; i < NV; ++i) {
+      double s = A[i * NV + j];
+      for (int k = 0; k < j; ++k) s -= L[i * NV + k] * L[j * NV + k];
+      L[i * NV + j] = s / ljj;
+    }
+  }
+  /* inverse = L⁻ᵀ L⁻¹: solve column by column */
+  for (int c = 0; c < NV; ++c) {
+    double y[NV];
+    for (int i = 0; i < NV; ++i) {
+      double s = (i == c) ? 1.0 : 0.0;
+      for (int k = 0; k < i; ++k) s -= L[i * NV + k] * y[k];
+      y[i] = s / L[i * NV + i];
+    }
+    for (int i = NV - 1; i >= 0; --i) {
+      double s = y[i];
+      for (int k = i + 1; k < NV; ++k) s -= L[k * NV + i] * inverse[k * NV + c];
+      inverse[i * NV + c] = s / L[i * NV + i];
+    }
+  }
+  return 1;
+}
+
+/* The model of operational_space_model at the positions x[0:NQ]; out: A, A_inv, J, Lambda, Jbar,
+   N_T (n², n², m n, m², n m, n²), g, p, N_T_g (n, m, n), N_T_A (n²), has_null_space, sigma_min,
+   bounded. Returns 0 when A is not positive definite (nothing meaningful written). */
+int opspace_estimator_model(const double* restrict x, double epsilon, double* restrict out) {
+  double T[NV * NV + NV + NFRAMES * 6 * NV];
+  opspace_estimator_terms(x, T);
+  double* A = out;
+  double* A_inv = A + NV * NV;
+  double* J = A_inv + NV * NV;
+  double* Lambda = J + MDIR * NV;
+  double* Jbar = Lambda + MDIR * MDIR;
+  double* N_T = Jbar + NV * MDIR;
+  double* g = N_T + NV * NV;
+  double* p = g + NV;
+  double* N_T_g = p + MDIR;
+  double* N_T_A = N_T_g + NV;
+  double* flags = N_T_A + NV * NV;
+  for (int i = 0; i < NV * NV; ++i) A[i] = T[i];
+  for (int i = 0; i < NV; ++i) g[i] = T[NV * NV + i];
+  int row = 0;
+  for (int k = 0; k < NFRAMES; ++k)
+    for (int r = 0; r < FRAME_ROWS[k]; ++r, ++row)
+      for (int j = 0; j < NV; ++j) J[row * NV + j] = T[NV * NV + NV + 6 * NV * k + NV * FRAME_ROW[k][r] + j];
+  double raw[NV * NV];
+  if (!spd_inverse(A, raw)) return 0;
+  for (int i = 0; i < NV; ++i)
+    for (int j = 0; j < NV; ++j) A_inv[i * NV + j] = 0.5 * (raw[i * NV + j] + raw[j * NV + i]);
+  /* Λ⁻¹ = J A⁻¹ Jᵀ, symmetrized, eq. (7) */
+  double JAi[MDIR * NV], S[MDIR * MDIR], Lambda_inv[MDIR * MDIR];
+  for (int i = 0; i < MDIR; ++i)
+    for (int j = 0; j < NV; ++j) {
+      double s = 0.0;
+      for (int k = 0; k < NV; ++k) s += J[i * NV + k] * A_inv[k * NV + j];
+      JAi[i * NV + j] = s;
+    }
+  for (int i = 0; i < MDIR; ++i)
+    for (int j = 0; j < MDIR; ++j) {
+      double s = 0.0;
+      for (int k = 0; k < NV; ++k) s += JAi[i * NV + k] * J[j * NV + k];
+      Lambda_inv[i * MDIR + j] = s;
+    }
+  for (int i = 0; i < MDIR; ++i)
+    for (int j = 0; j < MDIR; ++j) S[i * MDIR + j] = 0.5 * (Lambda_inv[i * MDIR + j] + Lambda_inv[j * MDIR + i]);
+  /* bounded_inverse: 1/σ for σ ≥ ε, σ/ε² below */
+  double w[MDIR], U[MDIR * MDIR], f[MDIR];
+  symmetric_eigen(MDIR, S, w, U);
+  double sigma_min = w[0];
+  for (int i = 1; i < MDIR; ++i) sigma_min = w[i] < sigma_min ? w[i] : sigma_min;
+  for (int i = 0; i < MDIR; ++i) {
+    const double sigma = w[i] > 0.0 ? w[i] : 0.0;
+    f[i] = sigma >= epsilon ? 1.0 / (sigma > epsilon ? sigma : epsilon) : sigma / (epsilon * epsilon);
+  }
+  for (int i = 0; i < MDIR; ++i)
+    for (int j = 0; j < MDIR; ++j) {
+      double s = 0.0;
+      for (int k = 0; k < MDIR; ++k) s += U[i * MDIR + k] * f[k] * U[j * MDIR + k];
+      Lambda[i * MDIR + j] = s;
+    }
+  /* J̄ = A⁻¹ Jᵀ Λ, eq. (8): (J A⁻¹)ᵀ Λ, A⁻¹ symmetric */
+  for (int i = 0; i < NV; ++i)
+    for (int j = 0; j < MDIR; ++j) {
+      double s = 0.0;
+      for (int k = 0; k < MDIR; ++k) s += JAi[k * NV + i] * Lambda[k * MDIR + j];
+      Jbar[i * MDIR + j] = s;
+    }
+  /* N_T = I − Jᵀ J̄ᵀ, eq. (9) */
+  for (int i = 0; i < NV; ++i)
+    for (int j = 0; j < NV; ++j) {
+      double s = 0.0;
+      for (int k = 0; k < MDIR; ++k) s += J[k * NV + i] * Jbar[j * MDIR + k];
+      N_T[i * NV + j] = (i == j ? 1.0 : 0.0) - s;
+    }
+  /* p = J̄ᵀ g */
+  for (int j = 0; j < MDIR; ++j) {
+    double s = 0.0;
+    for (int i = 0; i < NV; ++i) s += Jbar[i * MDIR + j] * g[i];
+    p[j] = s;
+  }
+  const int bounded = sigma_min < epsilon;
+  const int has_null_space = NV > MDIR || bounded;
+  for (int i = 0; i < NV; ++i) {
+    double s = 0.0;
+    for (int k = 0; k < NV; ++k) s += N_T[i * NV + k] * g[k];
+    N_T_g[i] = has_null_space ? s : 0.0;
+    for (int j = 0; j < NV; ++j) {
+      double t = 0.0;
+      for (int k = 0; k < NV; ++k) t += N_T[i * NV + k] * A[k * NV + j];
+      N_T_A[i * NV + j] = has_null_space ? t : 0.0;
+    }
+  }
+  flags[0] = has_null_space;
+  flags[1] = sigma_min;
+  flags[2] = bounded;
+  return 1;
+}
+"""
+
+
+def estimator_model_size(model) -> int:
+    n, m = model.num_velocities, model.num_directions
+    return 4 * n * n + 2 * m * n + m * m + 2 * n + m + 3
+
+
 def kernel_source(dynamics) -> str:
     """The whole C translation unit of a SymbolicDynamics (see the module docstring)."""
     model, graph = dynamics.model, dynamics.graph
@@ -358,5 +541,6 @@ def kernel_source(dynamics) -> str:
             "",
             c_function(graph, "opspace_estimator_terms", estimator_outputs),
             _TICK,
+            _ESTIMATOR,
         ]
     )

@@ -140,8 +140,8 @@ def _drake_reference(plant, frames, x):
     }
 
 
-def _assert_agrees(actual, expected, what):
-    scale = max(1.0, float(np.max(np.abs(expected))))
+def _assert_agrees(actual, expected, what, scale=None):
+    scale = max(1.0, float(np.max(np.abs(expected))), scale or 0.0)
     np.testing.assert_allclose(actual, expected, rtol=0, atol=AGREEMENT * scale, err_msg=what)
 
 
@@ -363,3 +363,59 @@ def test_scenario_metrics_unchanged_with_kernels(name):
             assert math.isnan(on.metrics[key]), key
             continue
         np.testing.assert_allclose(on.metrics[key], value, rtol=METRIC_AGREEMENT, atol=1e-12, err_msg=key)
+
+
+MODEL_FIELDS = ("A", "A_inv", "J", "Lambda", "Jbar", "N_T", "g", "p", "N_T_g", "N_T_A", "min_singular_value")
+
+
+@needs_compiler
+@pytest.mark.parametrize("name", MODEL_NAMES)
+def test_compiled_estimator_model_matches_reference(models, name):
+    plant, frames = models[name]
+    kernel = load_kernel(plant, frames)
+    stacked = OperationalFrames(plant, frames)
+    context = plant.CreateDefaultContext()
+    epsilon = 1 / 500.0
+    positions = [x[: plant.num_positions()] for x in _random_states(plant, 10, seed=8)]
+    if name == "puma_free_motion":
+        # The wrist singularity (q5 = 0: joints 4 and 6 aligned): the bound of bounded_inverse acts.
+        positions.append(np.array([0.3, 0.7, -2.8, 0.4, 0.0, 0.2]))
+    bounded_seen = False
+    for q in positions:
+        plant.SetPositions(context, q)
+        reference = operational_space_model(
+            time=0.5,
+            q=q,
+            A=plant.CalcMassMatrix(context),
+            J=stacked.jacobian(context),
+            g=-plant.CalcGravityGeneralizedForces(context),
+            epsilon=epsilon,
+        )
+        compiled = kernel.operational_model(0.5, q, epsilon)
+        assert compiled.has_null_space == reference.has_null_space
+        assert compiled.bounded == reference.bounded
+        bounded_seen = bounded_seen or reference.bounded
+        # A, J, g are the kernel's terms: to AGREEMENT. The rest are computed by different but
+        # backward-stable inversions (Cholesky and Jacobi against LAPACK's LU and eigh), which
+        # agree to round-off times the condition number of what is inverted: κ(A) for A⁻¹, and
+        # κ(Λ⁻¹) (with its eigenvalues floored at ε, as the bounded inverse treats them) for Λ and
+        # everything formed from it (measured: ≤ 5e-12 relative on Λ, κ(Λ⁻¹) 2e2 to 5e5 here).
+        # N_T = I − Jᵀ J̄ᵀ is a difference of near-equal terms where the bound acts, so N_T g and
+        # N_T A are compared at |g| and |A|.
+        sigma = np.linalg.eigvalsh(stacked.jacobian(context) @ reference.A_inv @ stacked.jacobian(context).T)
+        kappa_A = np.linalg.cond(reference.A)
+        kappa = sigma.max() / max(sigma.min(), epsilon)
+        factors = {"A_inv": kappa_A, "Lambda": kappa, "Jbar": kappa, "N_T": kappa, "p": kappa}
+        factors.update({"N_T_g": kappa, "N_T_A": kappa, "min_singular_value": kappa_A})
+        scales = {"N_T_g": np.max(np.abs(reference.g)), "N_T_A": np.max(np.abs(reference.A))}
+        for field in MODEL_FIELDS:
+            expected = getattr(reference, field)
+            scale = max(1.0, float(np.max(np.abs(expected))), scales.get(field, 0.0))
+            np.testing.assert_allclose(
+                getattr(compiled, field),
+                expected,
+                rtol=0,
+                atol=AGREEMENT * scale * factors.get(field, 1.0),
+                err_msg=f"{name} {field}",
+            )
+    assert bounded_seen or name != "puma_free_motion"
