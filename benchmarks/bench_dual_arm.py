@@ -106,6 +106,7 @@ BOUND_TOLERANCE = 1e-4
 # replaced by scalar arithmetic in load_wrench and the wrist sensors, see scalar_cross).
 VARIANTS = {
     "as is": ([], ()),
+    "as is, kernels off (Drake's evaluation in the estimator)": (["estimator.compiled=never"], ()),
     "allocator=null (natural split)": (["allocator=null"], ()),
     "estimator 50 Hz": (["estimator.rate=50"], ()),
     "option: allocator 500 Hz": (["allocator.rate=500"], ()),

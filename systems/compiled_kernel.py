@@ -24,12 +24,15 @@ from __future__ import annotations
 import ctypes
 import dataclasses
 import hashlib
+import importlib.machinery
+import importlib.util
 import logging
 import os
 import pathlib
 import shlex
 import shutil
 import subprocess
+import sysconfig
 import tempfile
 import time
 
@@ -56,6 +59,16 @@ def compiler_command() -> list[str] | None:
     command = shlex.split(os.environ.get("CC", "cc")) or ["cc"]
     path = shutil.which(command[0])
     return None if path is None else [path] + command[1:]
+
+
+def python_module_flags() -> list[str]:
+    """Flags that also make the kernel a CPython extension module (its tick then reads numpy
+    arrays through the buffer protocol, without ctypes' per-argument conversions), or [] when
+    this Python's headers are not installed (the ctypes functions serve alone)."""
+    include = sysconfig.get_paths().get("include")
+    if not include or not os.path.exists(os.path.join(include, "Python.h")):
+        return []
+    return ["-DOPSPACE_PYTHON_MODULE", f"-I{include}"]
 
 
 def _generator_hash() -> str:
@@ -90,10 +103,11 @@ class CompiledKernel:
         build: how it was obtained.
     """
 
-    def __init__(self, model: TreeModel, library: ctypes.CDLL, build: KernelBuild):
+    def __init__(self, model: TreeModel, library: ctypes.CDLL, build: KernelBuild, module=None):
         self.model = model
         self.build = build
         self._library = library
+        self.module = module  # the CPython extension module over the same object, or None
         pointer = ctypes.c_void_p
         self._servo_terms = library.opspace_servo_terms
         self._servo_terms.argtypes = [pointer, pointer]
@@ -106,6 +120,25 @@ class CompiledKernel:
         self._estimator_model.restype = ctypes.c_int
         self._model_out = np.empty(kernel_codegen.estimator_model_size(model))
         self._model_address = self._model_out.ctypes.data
+        n, m = model.num_velocities, model.num_directions
+        self._model_fields = []
+        offset = 0
+        for name, shape in (
+            ("A", (n, n)),
+            ("A_inv", (n, n)),
+            ("J", (m, n)),
+            ("Lambda", (m, m)),
+            ("Jbar", (n, m)),
+            ("N_T", (n, n)),
+            ("g", (n,)),
+            ("p", (m,)),
+            ("N_T_g", (n,)),
+            ("N_T_A", (n, n)),
+        ):
+            size = shape[0] * (shape[1] if len(shape) > 1 else 1)
+            self._model_fields.append((name, slice(offset, offset + size), shape))
+            offset += size
+        self._model_flags = offset  # has_null_space, min_singular_value, bounded
         self.tick_function = library.opspace_servo_tick
         self.tick_function.argtypes = [pointer] * 9
         self.tick_function.restype = ctypes.c_int
@@ -150,29 +183,12 @@ class CompiledKernel:
         positive definite there: the caller then keeps its own evaluation)."""
         from systems.operational_space import OperationalSpaceModel
 
-        model = self.model
-        n, m = model.num_velocities, model.num_directions
-        self._state[: model.num_positions] = q
+        self._state[: self.model.num_positions] = q
         if not self._estimator_model(self._estimator_addresses[0], float(epsilon), self._model_address):
             return None
         out = self._model_out.copy()
-        arrays = {}
-        offset = 0
-        for name, shape in (
-            ("A", (n, n)),
-            ("A_inv", (n, n)),
-            ("J", (m, n)),
-            ("Lambda", (m, m)),
-            ("Jbar", (n, m)),
-            ("N_T", (n, n)),
-            ("g", (n,)),
-            ("p", (m,)),
-            ("N_T_g", (n,)),
-            ("N_T_A", (n, n)),
-        ):
-            size = int(np.prod(shape))
-            arrays[name] = out[offset : offset + size].reshape(shape)
-            offset += size
+        arrays = {name: out[part].reshape(shape) for name, part, shape in self._model_fields}
+        offset = self._model_flags
         return OperationalSpaceModel(
             time=float(time),
             q=np.array(q, dtype=float),
@@ -194,14 +210,14 @@ class CompiledKernel:
         return A, g, J
 
 
-def _compile(source: str, destination: pathlib.Path, compiler: list[str]) -> None:
+def _compile(source: str, destination: pathlib.Path, compiler: list[str], flags: list[str]) -> None:
     destination.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=destination.parent, prefix=".build-") as work:
         source_path = pathlib.Path(work) / "kernel.c"
         source_path.write_text(source)
         output = pathlib.Path(work) / "kernel.so"
         result = subprocess.run(
-            [*compiler, *COMPILE_FLAGS, "-o", str(output), str(source_path), "-lm"],
+            [*compiler, *COMPILE_FLAGS, *flags, "-o", str(output), str(source_path), "-lm"],
             capture_output=True,
             text=True,
         )
@@ -219,8 +235,13 @@ def load_kernel(plant, frames, *, setting: str = "servo.compiled") -> CompiledKe
         LOG.warning("%s: no compiled kernel (%s); Drake's evaluation runs", setting, error)
         return None
     compiler = compiler_command()
-    key = hashlib.sha256("\n".join([model.fingerprint(), _generator_hash(), *COMPILE_FLAGS]).encode()).hexdigest()[:32]
-    path = cache_directory() / f"opspace_{key}.so"
+    module_flags = python_module_flags()
+    abi = sysconfig.get_config_var("SOABI") if module_flags else "no python module"
+    key = hashlib.sha256(
+        "\n".join([model.fingerprint(), _generator_hash(), *COMPILE_FLAGS, *module_flags, str(abi)]).encode()
+    ).hexdigest()[:32]
+    module_name = f"opspace_kernel_{key}"
+    path = cache_directory() / f"{module_name}.so"
     build = KernelBuild(path=path, cached=path.exists())
     if not build.cached:
         if compiler is None:
@@ -234,13 +255,13 @@ def load_kernel(plant, frames, *, setting: str = "servo.compiled") -> CompiledKe
         dynamics = symbolic_kinematics.derive_dynamics(model)
         build.derivation_seconds = time.perf_counter() - start
         start = time.perf_counter()
-        source = kernel_codegen.kernel_source(dynamics)
+        source = kernel_codegen.kernel_source(dynamics, module_name)
         build.emission_seconds = time.perf_counter() - start
         build.servo_operations = dynamics.count("servo").total
         build.estimator_operations = dynamics.count("estimator").total
         start = time.perf_counter()
         try:
-            _compile(source, path, compiler)
+            _compile(source, path, compiler, module_flags)
         except (OSError, RuntimeError) as error:
             LOG.warning("%s: compiling the kernel failed (%s); Drake's evaluation runs", setting, error)
             return None
@@ -258,7 +279,13 @@ def load_kernel(plant, frames, *, setting: str = "servo.compiled") -> CompiledKe
     except OSError as error:
         LOG.warning("%s: loading %s failed (%s); Drake's evaluation runs", setting, path, error)
         return None
-    return CompiledKernel(model, library, build)
+    module = None
+    if module_flags:
+        loader = importlib.machinery.ExtensionFileLoader(module_name, str(path))
+        spec = importlib.util.spec_from_file_location(module_name, str(path), loader=loader)
+        module = importlib.util.module_from_spec(spec)
+        loader.exec_module(module)
+    return CompiledKernel(model, library, build, module)
 
 
 class CompiledServoLaw:
@@ -311,8 +338,10 @@ class CompiledServoLaw:
             out + itemsize * (n + m),
         )
         self._function = kernel.tick_function
+        self._module_tick = None if kernel.module is None else kernel.module.tick
         self.Gamma = self._outputs[:n]
         self.F = self._outputs[n : n + m]
+        self._status = self._outputs[n + m :]
 
     def _pack(self, model) -> None:
         self._model_buffer[:] = np.concatenate(
@@ -327,11 +356,25 @@ class CompiledServoLaw:
         )
         self._model = model
 
-    def tick(self, x, model, desired_motion, desired_wrench, measured_wrench) -> int:
-        """Γ (`self.Gamma`), F (`self.F`) for these inputs; returns the status bits. With bit 1
-        (non-finite input) set, Γ and F keep their previous values."""
+    def tick(self, x, model, desired_motion, desired_wrench, measured_wrench, outputs=None) -> int:
+        """Γ, F and the status for these inputs, into `outputs` = (Γ, F, status) float64 arrays
+        (the servo's discrete state) or else into `self.Gamma`, `self.F`; returns the status bits.
+        With bit 1 (a non-finite input) set, Γ and F are not written: they keep their values."""
         if model is not self._model:
             self._pack(model)
+        if self._module_tick is not None:
+            Gamma, F, status = outputs if outputs is not None else (self.Gamma, self.F, self._status)
+            inputs = (x, desired_motion, desired_wrench, measured_wrench)
+            return self._module_tick(self._parameters, *inputs, self._model_buffer, Gamma, F, status)
+        status = self._ctypes_tick(x, desired_motion, desired_wrench, measured_wrench)
+        if outputs is not None:
+            if not status & 2:
+                outputs[0][:] = self.Gamma
+                outputs[1][:] = self.F
+            outputs[2][0] = status
+        return status
+
+    def _ctypes_tick(self, x, desired_motion, desired_wrench, measured_wrench) -> int:
         inputs, (sx, sm, sd, ss) = self._inputs, self._slices
         inputs[sx] = x
         inputs[sm] = desired_motion

@@ -325,17 +325,18 @@ class OperationalSpaceServo(LeafSystem):
             measured_wrench = self._measured_wrench_port.Eval(context)
         else:
             desired_wrench = measured_wrench = self._zero_wrench
-        status = law.tick(
+        law.tick(
             self._state_port.Eval(context),
             self._model_port.Eval(context),
             self._desired_motion_port.Eval(context),
             desired_wrench,
             measured_wrench,
+            outputs=(
+                discrete_state.get_mutable_value(self._torque_index),
+                discrete_state.get_mutable_value(self._force_index),
+                discrete_state.get_mutable_value(self._status_index),
+            ),
         )
-        if not status & STATUS_NON_FINITE_HELD:
-            discrete_state.get_mutable_value(self._torque_index)[:] = law.Gamma
-            discrete_state.get_mutable_value(self._force_index)[:] = law.F
-        discrete_state.get_mutable_value(self._status_index)[0] = status
 
     # ---- end of the compiled tick ----------------------------------------------------------------
 

@@ -255,6 +255,12 @@ def test_compiled_tick_matches_calc_control(models, case):
         )
         status = law.tick(x, model, desired_motion, desired_wrench, measured_wrench)
         assert status == (1 if saturated else 0)
+        if law._module_tick is not None:
+            # The CPython-module tick and the ctypes one run the same compiled function: same bits.
+            Gamma_module, F_module = law.Gamma.copy(), law.F.copy()
+            assert law._ctypes_tick(x, desired_motion, desired_wrench, measured_wrench) == status
+            np.testing.assert_array_equal(law.Gamma, Gamma_module)
+            np.testing.assert_array_equal(law.F, F_module)
         saturated_seen += saturated
         unsaturated_seen += not saturated
         _assert_agrees(law.F, F, f"{case} F")
