@@ -77,8 +77,8 @@ class OperationalSpaceServoConfig:
         compiled: "auto": the tick runs in a kernel compiled from the controller plant
             (`systems/compiled_kernel.py`) when a C compiler is present and the model's joints
             are covered (revolute, prismatic, weld), else Drake's evaluation below, logged;
-            "never": always Drake's evaluation (not "off", which YAML reads as false). An
-            augmented object's servo always uses Drake's.
+            "never": always Drake's evaluation (not "off", which YAML reads as false). A servo
+            with integral action (ki) or for an augmented object always uses Drake's.
     """
 
     rate: float = 1000.0
@@ -289,7 +289,7 @@ class OperationalSpaceServo(LeafSystem):
 
     # ---- compiled tick (systems/compiled_kernel.py): the same law as CalcControl, in C --------
     def _make_compiled_law(self, plant, frames):
-        if self._config.compiled == "never" or self._augmented:
+        if self._config.compiled == "never" or self._augmented or self._integral_on:
             return None
         kernel = load_kernel(plant, frames)
         if kernel is None:

@@ -425,3 +425,10 @@ def test_compiled_estimator_model_matches_reference(models, name):
                 err_msg=f"{name} {field}",
             )
     assert bounded_seen or name != "puma_free_motion"
+
+
+def test_integral_action_keeps_drakes_evaluation(models):
+    # The compiled tick has no integral state: a servo with ki runs the reference law.
+    plant, frames = models["puma_free_motion"]
+    config = OperationalSpaceServoConfig(tasks=[TaskGainsConfig(ki=[5.0])])
+    assert not OperationalSpaceServo(plant=plant, frames=frames, config=config).compiled
