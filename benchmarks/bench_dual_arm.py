@@ -396,12 +396,14 @@ def variant_quality(built, scenario, simulator, wall) -> tuple[dict, dict]:
     return quality, log
 
 
-def run_rtf(scenario_name, base_overrides, scenario, trajectories, repeats: int) -> dict:
+def run_rtf(scenario_name, base_overrides, scenario, trajectories, repeats: int, only=()) -> dict:
     duration = scenario.duration
     idc_diagram, idc_plant, idc_robots, idc_logger = build_idc_diagram(scenario, trajectories)
     tracking = idc_tracking_error(idc_diagram, idc_plant, idc_robots, idc_logger, trajectories, duration)
     variants = {}
     for label, (overrides, names) in VARIANTS.items():
+        if only and label not in only and label != "as is":  # "as is" is every variant's reference
+            continue
         resolved = [*base_overrides, *variant_overrides(overrides, scenario)]
         variant, built, fast = build_variant(scenario_name, resolved, names)
         variants[label] = {
@@ -993,6 +995,14 @@ def main(argv=None) -> int:
     )
     parser.add_argument("--no-breakdown", action="store_true", help="skip the py-spy breakdown")
     parser.add_argument(
+        "--variant",
+        action="append",
+        default=[],
+        choices=list(VARIANTS),
+        metavar="LABEL",
+        help="time only this variant of ours (repeatable; default: every one of VARIANTS)",
+    )
+    parser.add_argument(
         "--py-spy-rate",
         type=int,
         default=100,
@@ -1019,7 +1029,7 @@ def main(argv=None) -> int:
     print("offline allocation timings done", file=sys.stderr)
     per_call = run_per_call(scenario, PER_CALL_ROUNDS_PER_REPEAT * args.repeats)
     print("per-call timings done", file=sys.stderr)
-    rtf = run_rtf(args.scenario, args.set, scenario, trajectories, args.repeats)
+    rtf = run_rtf(args.scenario, args.set, scenario, trajectories, args.repeats, args.variant)
     report = {
         "benchmark": "bench_dual_arm",
         "scenario": args.scenario,

@@ -157,9 +157,10 @@ class CompiledKernel:
     def num_velocities(self) -> int:
         return self.model.num_velocities
 
-    def servo_terms(self, x) -> list[dict]:
-        """[{"R", "p", "J", "Jdot_v"} per frame] and b, for the state x = [q; v] (a reference API:
-        the servo's tick calls the compiled law directly)."""
+    def servo_terms(self, x) -> tuple[list[dict], np.ndarray]:
+        """([{"R", "p", "J", "Jdot_v"} per frame], b) for the state x = [q; v]: R_WO, p_WO, the full
+        6×nv J_WO and J̇v (rows [ω; v] in world), b = C(q, v) v. For tests and tools: the servo's
+        tick calls the compiled law directly."""
         x = np.ascontiguousarray(x, dtype=float)
         out = np.empty(self.servo_terms_size)
         self._servo_terms(x.ctypes.data, out.ctypes.data)
@@ -252,7 +253,11 @@ def load_kernel(plant, frames, *, setting: str = "servo.compiled") -> CompiledKe
             )
             return None
         start = time.perf_counter()
-        dynamics = symbolic_kinematics.derive_dynamics(model)
+        try:
+            dynamics = symbolic_kinematics.derive_dynamics(model)
+        except (ValueError, ArithmeticError) as error:  # e.g. a non-finite inertia of the model
+            LOG.warning("%s: no compiled kernel (%s); Drake's evaluation runs", setting, error)
+            return None
         build.derivation_seconds = time.perf_counter() - start
         start = time.perf_counter()
         source = kernel_codegen.kernel_source(dynamics, module_name)

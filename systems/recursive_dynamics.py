@@ -32,7 +32,7 @@ import math
 
 import numpy as np
 from pydrake.math import RollPitchYaw
-from pydrake.multibody.tree import BodyIndex, JointActuatorIndex, JointIndex
+from pydrake.multibody.tree import BodyIndex, JointActuatorIndex, JointIndex, ModelInstanceIndex
 
 from systems.operational_frames import OperationalFrameConfig, resolve_frame
 from systems.operational_space import direction_indices
@@ -193,6 +193,10 @@ class TreeModel:
                     I_Bcm_B=_tuple(I_Bcm),
                 )
             )
+        for i in range(plant.num_model_instances()):
+            if not plant.gravity_field().is_enabled(ModelInstanceIndex(i)):
+                name = plant.GetModelInstanceName(ModelInstanceIndex(i))
+                raise UnsupportedModel(f"gravity is disabled for model instance {name!r}")
         if plant.num_positions() != plant.num_velocities():
             raise UnsupportedModel("the plant has quaternion positions (num_positions != num_velocities)")
         frame_models = []

@@ -31,6 +31,13 @@ snap that would matter (a deviation near the tolerance) is visible. A snapped va
 than the tolerance, so the cleaned closed forms agree with Drake's double kinematics to about the
 tolerance times the model's lengths (≈1e-16 in practice: only round-off is removed).
 
+Dynamics for the compiled kernels (`derive_dynamics`): the scalar-generic recursions of
+`systems/recursive_dynamics.py` (poses, J and J̇v of the operational frames, b(q, v) = C(q, v) v,
+A(q), g(q)) run on `GraphScalar`s, which record every operation as an interned, cleaned node of one
+ExpressionGraph over the state x = [q; v]; `systems/kernel_codegen.py` emits C from it. This path
+does not go through Drake's symbolic Expressions: converting Drake's symbolic CalcBiasTerm into a
+graph walks its trees without sharing (18.7 s for the PUMA's b, against 0.1 s for the recursions).
+
 Operation counts (`SymbolicKinematics.count`) follow the rules of `systems/expression_graph.py`:
 additions/subtractions, multiplications/divisions, sin/cos; raw = every output entry written out as
 a tree, CSE = each distinct subexpression of the set once (sin q_i, cos q_i once per angle).

@@ -432,3 +432,19 @@ def test_integral_action_keeps_drakes_evaluation(models):
     plant, frames = models["puma_free_motion"]
     config = OperationalSpaceServoConfig(tasks=[TaskGainsConfig(ki=[5.0])])
     assert not OperationalSpaceServo(plant=plant, frames=frames, config=config).compiled
+
+
+def test_disabled_gravity_falls_back(tmp_path):
+    # Gravity switched off for a model instance is not in the recursions: Drake's evaluation runs.
+    from pydrake.multibody.parsing import Parser
+    from pydrake.multibody.plant import MultibodyPlant
+
+    path = tmp_path / "kernel_test_robot.urdf"
+    path.write_text(TEST_ROBOT_URDF)
+    plant = MultibodyPlant(time_step=0.0)
+    instance = Parser(plant).AddModels(str(path))[0]
+    plant.WeldFrames(plant.world_frame(), plant.GetFrameByName("base"))
+    plant.gravity_field().set_enabled(instance, False)
+    plant.Finalize()
+    with pytest.raises(UnsupportedModel, match="gravity is disabled"):
+        TreeModel.from_plant(plant, TEST_ROBOT_FRAMES)
