@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import ctypes
 import dataclasses
+import functools
 import hashlib
 import importlib.machinery
 import importlib.util
@@ -71,6 +72,7 @@ def python_module_flags() -> list[str]:
     return ["-DOPSPACE_PYTHON_MODULE", f"-I{include}"]
 
 
+@functools.cache
 def _generator_hash() -> str:
     digest = hashlib.sha256()
     for module in (kernel_codegen, recursive_dynamics, symbolic_kinematics, expression_graph):

@@ -346,6 +346,7 @@ SCENARIO_SECONDS = 0.3
 METRIC_AGREEMENT = 1e-9
 
 
+@pytest.mark.slow  # two runs of each scenario, with their diagrams built: a few seconds each
 @needs_compiler
 @pytest.mark.parametrize("name", sorted(builtin_scenarios()))
 def test_scenario_metrics_unchanged_with_kernels(name):
