@@ -8,14 +8,13 @@ import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.parsing import ModelDirectives, ProcessModelDirectives
 from pydrake.multibody.plant import AddMultibodyPlant
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import (
     Adder,
     ConstantVectorSource,
     LogVectorOutput,
     MatrixGain,
     Multiplexer,
-    Saturation,
     TrajectorySource,
 )
 from pydrake.trajectories import PiecewisePolynomial
@@ -31,16 +30,17 @@ from diagrams.robot import (
     make_parser,
     robot_instance,
 )
-from diagrams.scenario import Scenario, TrajectoryConfig
+from diagrams.scenario import RobotConfig, Scenario, TrajectoryConfig
 from diagrams.visualization import AddVisualizer, force_drawing_scale
 from systems.allocator import AugmentedObjectAllocator
+from systems.bypassed_contact import BypassedContactForce
 from systems.dextrous_null_space import DextrousNullSpace
 from systems.estimator import DynamicParameterEstimator
 from systems.measurement_noise import MeasurementNoise
 from systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
 from systems.pose_trajectory_source import MakeSampledPoseTrajectorySource, PoseTrajectory
-from systems.servo import OperationalSpaceServo
-from systems.wrist_force_sensor import WristForceSensor
+from systems.servo import STATUS_TORQUE_SATURATED, OperationalSpaceServo
+from systems.wrist_force_sensor import WristForceSensor, bodies_beyond
 
 
 @dataclasses.dataclass
@@ -80,6 +80,49 @@ class BuiltDiagram:
     end_time: float
     simulator: object = None
     visualizer: object = None
+
+
+class _EffortLimits(LeafSystem):
+    """The last stage before the plant: Γ within the effort limits, and the status of that Γ.
+
+    .. pydrake_system::
+
+        name: _EffortLimits
+        input_ports:
+        - generalized_force
+        - controller_status
+        output_ports:
+        - generalized_force
+        - status
+
+    Whichever systems compose Γ (the servo alone, the servo plus the dextrous null-space torques,
+    or the allocator), the command is limited here, and `status` describes the torque the plant
+    receives: bit 0 when the command was beyond an effort limit on that sample (and was clamped
+    here, when `clamp`; the plant clamps it otherwise), or, when `controller_drives` (the servo's
+    Γ is part of the command), when the servo clamped its own share; the controller's other bits
+    as they are (bit 1: a non-finite input held). With an allocator the servo's Γ is not the
+    plant's and its bit 0 is not passed on. Stateless: both outputs follow their inputs.
+    """
+
+    def __init__(self, *, lower: np.ndarray, upper: np.ndarray, clamp: bool, controller_drives: bool):
+        super().__init__()
+        n = len(lower)
+        self._lower, self._upper, self._clamp = np.asarray(lower, float), np.asarray(upper, float), bool(clamp)
+        self._keep = ~0 if controller_drives else ~STATUS_TORQUE_SATURATED
+        self._force_port = self.DeclareVectorInputPort(name="generalized_force", size=n)
+        self._status_port = self.DeclareVectorInputPort(name="controller_status", size=1)
+        self.DeclareVectorOutputPort("generalized_force", BasicVector(n), self._calc_force)
+        self.DeclareVectorOutputPort("status", BasicVector(1), self._calc_status)
+
+    def _calc_force(self, context, output):
+        Gamma = self._force_port.Eval(context)
+        output.SetFromVector(np.clip(Gamma, self._lower, self._upper) if self._clamp else Gamma)
+
+    def _calc_status(self, context, output):
+        Gamma = self._force_port.Eval(context)
+        beyond = bool(np.any(Gamma > self._upper) or np.any(Gamma < self._lower))
+        status = int(self._status_port.Eval(context)[0]) & self._keep
+        output.SetAtIndex(0, float(status | (STATUS_TORQUE_SATURATED if beyond else 0)))
 
 
 def initial_frame_poses(controller_plant, frames: list[OperationalFrameConfig]) -> list[RigidTransform]:
@@ -332,7 +375,7 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         # The servo reads its reference only at its ticks: a C++ source exact there.
         source = builder.AddSystem(
             MakeSampledPoseTrajectorySource(
-                trajectory=trajectory, period=1.0 / scenario.servo.rate, lookahead=lookahead
+                trajectory=trajectory, period=1.0 / scenario.servo.rate, lookahead=lookahead, until=scenario.duration
             )
         )
         source.set_name(f"desired_motion_{k}")
@@ -351,27 +394,37 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
     desired_wrench = _stack(builder, wrench_ports, "desired_wrench")
     builder.Connect(desired_wrench, servo.get_desired_wrench_input_port())
 
-    measured_ports = []
+    for k, (instance, robot_config) in enumerate(zip(robots, scenario.robots)):
+        wrist_sensor_joint(plant, instance, robot_config, setting=f"robots[{k}]")  # names a bad sensor_joint
+    measured_ports, force_sensors = [], []
     for k, frame_config in enumerate(task_frames):
-        has_force = _force_controlled(scenario, k)
+        force_directions = [d for task in _tasks_of_frame(scenario, k) for d in task.force_directions]
         robot_config, instance = _robot_of_frame(plant, robots, scenario, frame_config)
-        if robot_config.sensor_joint and has_force:
-            if not plant.HasJointNamed(robot_config.sensor_joint, instance):
-                raise ValueError(
-                    f"robots[{scenario.robots.index(robot_config)}].sensor_joint={robot_config.sensor_joint!r} is not a joint"
-                    " of the robot"
-                )
-            joint = plant.GetJointByName(robot_config.sensor_joint, instance)
+        if force_directions:
+            # Force control needs a measured wrench: a weld with the robot's contact geometry beyond it.
+            joint = wrist_sensor_joint(
+                plant,
+                instance,
+                robot_config,
+                setting=f"robots[{scenario.robots.index(robot_config)}]",
+                force_control=f"servo.tasks[{k if len(scenario.servo.tasks) > 1 else 0}].force_directions="
+                f"{force_directions}",
+            )
             frame = resolve_frame(plant, frame_config.frame, plant.GetModelInstanceName(instance))
             sensor = WristForceSensor.AddToBuilder(
                 builder=builder, plant=plant, sensor_joint=joint, frame=frame, offset=frame_config.offset
             )
             measured_ports.append(sensor.get_output_port())
+            force_sensors.append((instance, joint))
         else:
             zero = builder.AddSystem(ConstantVectorSource(np.zeros(6)))
             zero.set_name(f"no_wrist_sensor_{k}")
             measured_ports.append(zero.get_output_port())
     measured_wrench = _stack(builder, measured_ports, "measured_wrench")
+    # Contact that lands on a force-controlled robot before its sensor: unseen, hence unregulated.
+    bypassed = None
+    if force_sensors:
+        bypassed = BypassedContactForce.AddToBuilder(builder=builder, plant=plant, sensors=force_sensors)
     builder.Connect(_measured_wrench(builder, scenario, measured_wrench), servo.get_measured_wrench_input_port())
 
     # Each grasp's wrist sensor (where its robot has one) measures the wrench its tool applies to
@@ -381,13 +434,13 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         sensed = []
         for k, frame_config in enumerate(frames):
             robot_config, instance = _robot_of_frame(plant, robots, scenario, frame_config)
-            if not robot_config.sensor_joint:
+            if not robot_config.wrist_sensor_joint:
                 sensed = []
                 break
             sensor = WristForceSensor.AddToBuilder(
                 builder=builder,
                 plant=plant,
-                sensor_joint=plant.GetJointByName(robot_config.sensor_joint, instance),
+                sensor_joint=plant.GetJointByName(robot_config.wrist_sensor_joint, instance),
                 frame=resolve_frame(plant, frame_config.frame, plant.GetModelInstanceName(instance)),
                 offset=frame_config.offset,
             )
@@ -396,47 +449,69 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         if sensed:
             grasp_wrenches = _stack(builder, sensed, "grasp_wrenches")
 
-    # With an allocator, F⊕ is split among the effectors by the minimum-effort QP.
-    applied = servo.get_generalized_force_output_port()
-    allocator = None
-    if scenario.allocator is not None:
-        if not augmented:
-            raise ValueError("allocator needs an object: it splits the augmented object's force among its grasps")
-        config = dataclasses.replace(scenario.allocator, offset=0.5 / scenario.allocator.rate)
-        allocator = builder.AddSystem(AugmentedObjectAllocator(plant=controller_plant, frames=frames, config=config))
-        allocator.set_name("allocator")
-        builder.Connect(state, allocator.get_estimated_state_input_port())
-        builder.Connect(servo.get_operational_force_output_port(), allocator.get_augmented_force_input_port())
-        builder.Connect(servo.get_effector_dynamics_output_port(), allocator.get_effector_dynamics_input_port())
-        applied = allocator.get_generalized_force_output_port()
-
-    # The dextrous null-space torques join the servo's (eq. 13), then the effort limits apply.
+    # The null-space torques (eq. 9, 10 from the servo; eq. 13 from the dextrous section) belong
+    # to Γ whichever systems are present, each once: the servo's Γ holds its own, and the
+    # dextrous torque joins it; the allocator, which replaces the servo's Γ by Σ J_iᵀ F_i, is
+    # given both to add (and to keep within the limits and count in the effort).
+    n = controller_plant.num_velocities()
     dextrous = None
     if scenario.dextrous is not None:
         dextrous = builder.AddSystem(DextrousNullSpace(plant=controller_plant, config=scenario.dextrous))
         dextrous.set_name("dextrous_null_space")
         builder.Connect(state, dextrous.get_estimated_state_input_port())
         builder.Connect(estimator.get_operational_model_output_port(), dextrous.get_operational_model_input_port())
-        n = controller_plant.num_velocities()
+
+    def plus_dextrous(port, name):
+        if dextrous is None:
+            return port
         total = builder.AddSystem(Adder(2, n))
-        total.set_name("servo_plus_null_space")
-        builder.Connect(applied, total.get_input_port(0))
+        total.set_name(name)
+        builder.Connect(port, total.get_input_port(0))
         builder.Connect(dextrous.get_generalized_force_output_port(), total.get_input_port(1))
-        lower, upper = servo.torque_limits
-        limits = builder.AddSystem(Saturation(np.maximum(lower, -1e300), np.minimum(upper, 1e300)))
-        limits.set_name("effort_limits")
-        builder.Connect(total.get_output_port(), limits.get_input_port())
-        applied = limits.get_output_port()
+        return total.get_output_port()
+
+    # With an allocator, F⊕ is split among the effectors by the minimum-effort QP.
+    allocator = None
+    if scenario.allocator is not None:
+        if not augmented:
+            raise ValueError("allocator needs an object: it splits the augmented object's force among its grasps")
+        rate = scenario.allocator.rate  # a bad rate is the allocator's to name
+        config = dataclasses.replace(scenario.allocator, offset=0.5 / rate if rate > 0 else 0.0)
+        allocator = builder.AddSystem(AugmentedObjectAllocator(plant=controller_plant, frames=frames, config=config))
+        allocator.set_name("allocator")
+        builder.Connect(state, allocator.get_estimated_state_input_port())
+        builder.Connect(servo.get_operational_force_output_port(), allocator.get_augmented_force_input_port())
+        builder.Connect(servo.get_effector_dynamics_output_port(), allocator.get_effector_dynamics_input_port())
+        null_space = plus_dextrous(servo.get_null_space_force_output_port(), "null_space_torques")
+        builder.Connect(null_space, allocator.get_null_space_torque_input_port())
+        command = allocator.get_generalized_force_output_port()
+    else:
+        command = plus_dextrous(servo.get_generalized_force_output_port(), "servo_plus_null_space")
+    lower, upper = servo.torque_limits
+    limits = builder.AddSystem(
+        _EffortLimits(
+            lower=lower,
+            upper=upper,
+            clamp=scenario.servo.saturate_torques and bool(np.isfinite(upper).any()),
+            controller_drives=allocator is None,
+        )
+    )
+    limits.set_name("effort_limits")
+    builder.Connect(command, limits.get_input_port(0))
+    builder.Connect(servo.get_status_output_port(), limits.get_input_port(1))
+    applied = limits.get_output_port(0)
     _connect_actuation(builder, plant, robots, controller_plant, scenario, applied)
 
-    period = scenario.logging.period
+    period = scenario.logging.period or scenario.plant.time_step
     ports = {
         "state": true_state,
         "generalized_force": applied,
         "operational_force": servo.get_operational_force_output_port(),
-        "status": servo.get_status_output_port(),
+        "status": limits.get_output_port(1),
         "measured_wrench": measured_wrench,
     }
+    if bypassed is not None:
+        ports["bypassed_contact_force"] = bypassed.get_output_port()
     if dextrous is not None:
         ports["null_space_torque"] = dextrous.get_generalized_force_output_port()
     if grasp_wrenches is not None:
@@ -447,6 +522,7 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         ports["effector_wrenches"] = allocator.get_effector_wrenches_output_port()
         ports["internal_wrench"] = allocator.get_internal_wrench_output_port()
         ports["allocation_status"] = allocator.get_status_output_port()
+        ports["allocator_null_space_torque"] = null_space
     visualizer = None
     if meshcat is not None:
         visualizer = AddVisualizer(
@@ -470,6 +546,11 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         logger = LogVectorOutput(port, builder, period)
         logger.set_name(f"log_{name}")
         loggers[name] = logger
+    if not np.isclose(period, 1.0 / scenario.servo.rate, rtol=1e-9, atol=0.0):
+        # The command at every servo tick, whatever the logging period: the chatter metric needs each.
+        logger = LogVectorOutput(applied, builder, 1.0 / scenario.servo.rate)
+        logger.set_name("log_servo_ticks")
+        loggers["servo_ticks"] = logger
     diagram = builder.Build()
     diagram.set_name(scenario.name or "opspace")
     return BuiltDiagram(
@@ -488,6 +569,46 @@ def build_diagram(*, scenario: Scenario, controller_plant=None, meshcat=None, li
         end_time=end_time,
         visualizer=visualizer,
     )
+
+
+def wrist_sensor_joint(plant, instance, config: RobotConfig, *, setting: str, force_control: str = ""):
+    """The robot's wrist sensor weld in the finalized simulated `plant`, checked; None without one.
+
+    `robots[k].sensor_joint` (or the tool's sensor weld) must be a joint of the robot. When
+    `force_control` names the force-controlled task that reads it, the sensor must also exist,
+    be a weld (a moving joint's reaction is not the wrench the tool exerts) and carry contact
+    geometry on the bodies beyond it (else contact bypasses it and it reads 0); each refusal is
+    one line naming the setting.
+    """
+    name = config.wrist_sensor_joint
+    written = f"{setting}.sensor_joint={config.sensor_joint!r}" if config.sensor_joint else f"{setting}.tool"
+    if not name:
+        if force_control:
+            raise ValueError(
+                f"{setting}.sensor_joint='' and no {setting}.tool: {force_control} needs a wrist force/torque "
+                f"sensor (set {setting}.tool, or {setting}.sensor_joint to a weld between flange and tool)"
+            )
+        return None
+    if not plant.HasJointNamed(name, instance):
+        joints = sorted(plant.get_joint(j).name() for j in plant.GetJointIndices(instance))
+        raise ValueError(f"{written} is not a joint of the robot (joints: {', '.join(joints)})")
+    joint = plant.GetJointByName(name, instance)
+    if not force_control:
+        return joint
+    if joint.type_name() != "weld":
+        raise ValueError(
+            f"{written} is a {joint.type_name()} joint: {force_control} needs a weld (fixed) joint between "
+            "flange and tool as the wrist sensor"
+        )
+    outboard = bodies_beyond(plant, joint)
+    if not any(plant.GetCollisionGeometriesForBody(plant.get_body(b)) for b in outboard):
+        bodies = ", ".join(sorted(plant.get_body(b).name() for b in outboard))
+        raise ValueError(
+            f"{written if config.sensor_joint else setting + '.tool.geometries'}: no contact geometry beyond the "
+            f"sensor (bodies {bodies}): contact would bypass it and it would read 0; {force_control} needs the "
+            "tool's collision geometry outboard of the sensor"
+        )
+    return joint
 
 
 def _robot_of_frame(plant, robots, scenario: Scenario, frame_config: OperationalFrameConfig):

@@ -4,11 +4,9 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
+import logging
 import pathlib
-import shutil
 import sys
-import tempfile
 import time
 
 import numpy as np
@@ -16,10 +14,18 @@ from pydrake.systems.analysis import Simulator
 
 from diagrams import log_columns
 from diagrams.builder import BuiltDiagram, build_diagram
+from diagrams.outputs import check_output_folder, publish_run, write_delay
 from diagrams.scenario import Scenario, save_scenario
+from diagrams.validation import WorkLimits, preflight
 from diagrams.visualization import MakeMeshcat, replay_html
 from systems.operational_space import rotation_error
-from systems.servo import DESIRED_MOTION_SIZE, STATUS_NON_FINITE_HELD, STATUS_TORQUE_SATURATED
+from systems.servo import (
+    DESIRED_MOTION_SIZE,
+    STATUS_CONTACT_LOST,
+    STATUS_NON_FINITE_HELD,
+    STATUS_SINGULARITY_BOUNDED,
+    STATUS_TORQUE_SATURATED,
+)
 
 
 @dataclasses.dataclass
@@ -80,7 +86,14 @@ def collect_log(built: BuiltDiagram, scenario: Scenario) -> dict:
                 motion[i, base : base + 9].reshape(3, 3), R_measured[i, 9 * k : 9 * k + 9].reshape(3, 3)
             )
     extra = {}
-    for name in ("null_space_torque", "effector_wrenches", "internal_wrench", "grasp_wrenches", "effector_dynamics"):
+    for name in (
+        "null_space_torque",
+        "effector_wrenches",
+        "internal_wrench",
+        "grasp_wrenches",
+        "effector_dynamics",
+        "allocator_null_space_torque",
+    ):
         if name in data:
             extra[name] = data[name][1]
     if "allocation_status" in data:
@@ -102,6 +115,8 @@ def collect_log(built: BuiltDiagram, scenario: Scenario) -> dict:
         ],
         "force_measured": data["measured_wrench"][1],
     }
+    if "bypassed_contact_force" in data:  # after the common arrays, so that their columns come first
+        log["bypassed_contact_force"] = data["bypassed_contact_force"][1]
     # The names and units of every column, beside the arrays.
     return log | log_columns.describe_log(
         log,
@@ -144,6 +159,32 @@ def dextrous_joint_metrics(log: dict, *, joints, center, lower, upper) -> dict:
     }
 
 
+def joint_limit_metrics(log: dict, plant, frames) -> dict:
+    """Closest approach to a position limit (rad, or m for a slide) of the limited joints that move
+    some operational frame (`joint_limit_margin_min`) and, on their own, of the other limited
+    joints, such as gripper fingers (`off_chain_joint_limit_margin_min`)."""
+    lower, upper = plant.GetPositionLowerLimits(), plant.GetPositionUpperLimits()
+    limited = np.isfinite(lower) & np.isfinite(upper)
+    on_chain = np.zeros(plant.num_positions(), dtype=bool)
+    parent_joint = {plant.get_joint(j).child_body().index(): plant.get_joint(j) for j in plant.GetJointIndices()}
+    for k in range(frames.num_frames):
+        body = frames.frame(k).body().index()
+        while body in parent_joint:
+            joint = parent_joint[body]
+            on_chain[joint.position_start() : joint.position_start() + joint.num_positions()] = True
+            body = joint.parent_body().index()
+    q = log["q"]
+    metrics = {}
+    for name, group in (
+        ("joint_limit_margin_min", limited & on_chain),
+        ("off_chain_joint_limit_margin_min", limited & ~on_chain),
+    ):
+        if group.any():
+            margins = np.minimum(q[:, group] - lower[group], upper[group] - q[:, group])
+            metrics[name] = float(np.min(margins))
+    return metrics
+
+
 def rotation_errors(log: dict, servo) -> np.ndarray | None:
     """‖e_rot‖ in each frame's controlled rotational directions (samples × frames); None when no
     frame controls a rotation."""
@@ -155,6 +196,25 @@ def rotation_errors(log: dict, servo) -> np.ndarray | None:
             e = log["rotation_error_vector"][:, 3 * k : 3 * k + 3][:, rotational]
             columns.append(np.linalg.norm(e, axis=1))
     return np.stack(columns, axis=1) if columns else None
+
+
+def torque_sign_flip_fraction(tau: np.ndarray, limit: np.ndarray, threshold: float) -> float:
+    """The fraction of servo ticks at which some joint's torque step reverses: Δτ_k Δτ_{k−1} < 0
+    with both |Δτ| above `threshold` × the joint's effort limit (× its largest |τ| where it has
+    none). A smooth command reverses its steps only at turning points (≈ 0); a loop alternating
+    every tick reverses at every one (→ 1).
+
+    Args:
+        tau: the command at consecutive servo ticks (ticks × joints).
+        limit: each joint's effort limit (inf where none).
+    """
+    if len(tau) < 3:
+        return 0.0
+    scale = np.where(np.isfinite(limit), limit, np.max(np.abs(tau), axis=0))
+    step = np.diff(tau, axis=0)
+    large = np.abs(step) > threshold * scale
+    reversed_step = (step[1:] * step[:-1] < 0) & large[1:] & large[:-1]
+    return float(np.mean(np.any(reversed_step, axis=1)))
 
 
 def compute_metrics(log: dict, built: BuiltDiagram, scenario: Scenario, wall_time: float) -> dict:
@@ -183,19 +243,23 @@ def compute_metrics(log: dict, built: BuiltDiagram, scenario: Scenario, wall_tim
         "torque_saturated_fraction": float(np.mean((status & STATUS_TORQUE_SATURATED) > 0)),
         "effort_limited_fraction": float(np.mean(np.any(torque_ratio >= 1.0 - 1e-9, axis=1))),
         "non_finite_held_samples": int(np.sum((status & STATUS_NON_FINITE_HELD) > 0)),
+        "singularity_bounded_fraction": float(np.mean((status & STATUS_SINGULARITY_BOUNDED) > 0)),
         "wall_time": float(wall_time),
         "real_time_factor": float(scenario.duration / wall_time) if wall_time > 0 else float("inf"),
         "duration": float(scenario.duration),
     }
+    ticks = log["tau"]
+    if "servo_ticks" in built.loggers:  # the command at every servo tick, logged apart from a coarser log
+        ticks = built.loggers["servo_ticks"].FindLog(built.simulator.get_context()).data().T
+    flips = torque_sign_flip_fraction(ticks, limit, scenario.metrics.chatter_threshold)
+    metrics["torque_sign_flip_fraction"] = flips
+    metrics["torque_chatter"] = bool(flips > scenario.metrics.chatter_warning)
     rotation = rotation_errors(log, servo)
     if rotation is not None:
         metrics["rotation_error_max"] = float(rotation.max())
     lower_q = built.controller_plant.GetPositionLowerLimits()
     upper_q = built.controller_plant.GetPositionUpperLimits()
-    limited = np.isfinite(lower_q) & np.isfinite(upper_q)
-    if limited.any():
-        q = log["q"][:, limited]
-        metrics["joint_limit_margin_min"] = float(np.min(np.minimum(q - lower_q[limited], upper_q[limited] - q)))
+    metrics |= joint_limit_metrics(log, built.controller_plant, frames)
     if built.dextrous is not None:
         joints = built.dextrous.joint_indices
         metrics |= dextrous_joint_metrics(
@@ -210,7 +274,39 @@ def compute_metrics(log: dict, built: BuiltDiagram, scenario: Scenario, wall_tim
         metrics["force_error_max_after_settling"] = float(norm[mask].max()) if mask.any() else float("nan")
         metrics["force_setpoint"] = float(setpoint.max()) if mask.any() else 0.0
         metrics["force_hold_start"] = float(hold)
+        metrics |= force_direction_metrics(log, built)
+    if "bypassed_contact_force" in log:
+        metrics["bypassed_contact_force_max"] = float(log["bypassed_contact_force"].max())
     return metrics
+
+
+def force_direction_metrics(log: dict, built: BuiltDiagram) -> dict:
+    """The force-controlled translations' largest speed (m/s) and measured force (N), and the
+    fraction of samples the servo reported contact lost (its speed guard clipped a push)."""
+    servo, plant = built.servo, built.controller_plant
+    frames = servo.operational_frames
+    _, Omega_bar_all = servo.specification()
+    context = plant.CreateDefaultContext()
+    nq = plant.num_positions()
+    speed = np.zeros(len(log["time"]))
+    force = np.zeros(len(log["time"]))
+    for k in range(servo.task_frame_count):
+        rows, s = frames.rows(k), frames.slices[k]
+        translational = rows >= 3
+        Omega_bar = Omega_bar_all[s, s][np.ix_(translational, translational)]
+        if not np.any(Omega_bar):
+            continue
+        F_m = log["force_measured"][:, 6 * k : 6 * k + 6][:, rows[translational]]
+        force = np.maximum(force, np.linalg.norm(F_m @ Omega_bar.T, axis=1))
+        for i, (q, v) in enumerate(zip(log["q"], log["v"])):
+            plant.SetPositions(context, q[:nq])
+            V = frames.full_jacobian(context, k)[rows[translational]] @ v
+            speed[i] = max(speed[i], float(np.linalg.norm(Omega_bar @ V)))
+    return {
+        "force_direction_speed_max": float(speed.max()),
+        "force_measured_max": float(force.max()),
+        "contact_lost_fraction": float(np.mean((log["status"] & STATUS_CONTACT_LOST) > 0)),
+    }
 
 
 def _force_hold_start(scenario: Scenario) -> float:
@@ -227,23 +323,53 @@ def run_scenario(
     controller_plant=None,
     meshcat=None,
     replay: bool = True,
+    limits: WorkLimits | None = None,
+    on_start=None,
 ) -> RunResult:
-    """Builds, simulates and (when `out_dir` is given) writes a scenario's results atomically.
+    """Checks, builds, simulates and (when `out_dir` is given) publishes a scenario's results.
+
+    Everything that can be checked is checked before the simulation starts (`preflight`: the
+    numbers, the models, the work against `limits`; the output folder), so bad input costs no
+    simulated time and leaves nothing behind.
 
     Args:
         meshcat: a Meshcat to watch the run in live (`diagrams.visualization.MakeMeshcat`). A
             run with `out_dir` records into it (or into one of its own) for `replay.html`.
         replay: whether a run with `out_dir` also writes `replay.html` (about 2 MB; a study of
             many runs may leave it out).
+        limits: the work a run may ask for (`diagrams.validation.WorkLimits`).
+        on_start: called once the diagram is built, just before the simulation starts.
     """
+    preflight(scenario, limits)
+    if out_dir is not None:
+        check_output_folder(out_dir, setting="out_dir")
     live = meshcat is not None
     if meshcat is None and out_dir is not None and replay:
         meshcat = MakeMeshcat(live=False)
     built = build_diagram(scenario=scenario, controller_plant=controller_plant, meshcat=meshcat, live=live)
+    if on_start is not None:
+        on_start()
     reporter = _progress_printer(scenario.name) if progress else None
     wall = simulate(built, scenario.duration, progress=reporter)
     log = collect_log(built, scenario)
     metrics = compute_metrics(log, built, scenario, wall)
+    if metrics["torque_chatter"]:
+        logging.getLogger("opspace").warning(
+            "%s: the command chatters: torque_sign_flip_fraction=%.3g of servo ticks reverse a joint's torque "
+            "step (above metrics.chatter_warning=%g); lower the force gain k_f (README: choosing k_f)",
+            scenario.name,
+            metrics["torque_sign_flip_fraction"],
+            scenario.metrics.chatter_warning,
+        )
+    bypassed, largest = metrics.get("bypassed_contact_force_max", 0.0), np.abs(log["force_desired"]).max()
+    if bypassed > 0.05 * largest:
+        logging.getLogger("opspace").warning(
+            "%s: contact bypasses the wrist sensor: up to %.3g N on the robot's bodies before it (desired "
+            "force up to %.3g N), which the force loop does not see; extend the tool's contact geometry",
+            scenario.name,
+            bypassed,
+            largest,
+        )
     if out_dir is not None:
         files = {"replay.html": replay_html(meshcat)} if meshcat is not None else {}
         write_outputs(out_dir, scenario, log, metrics, files=files)
@@ -253,23 +379,24 @@ def run_scenario(
 
 
 def write_outputs(out_dir: pathlib.Path, scenario: Scenario, log: dict, metrics: dict, files=None) -> None:
-    """Writes scenario.yaml, log.npz and metrics.json (and `files`, name -> text, such as
-    replay.html) completely or not at all."""
-    out_dir = pathlib.Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    staging = pathlib.Path(tempfile.mkdtemp(prefix=".staging-", dir=out_dir))
-    try:
+    """Publishes scenario.yaml, log.npz and metrics.json (and `files`, name -> text, such as
+    replay.html) as one folder: `out_dir` is at every instant the complete previous run or the
+    complete new one (see `diagrams/outputs.py`)."""
+    # Strict JSON: a metric that could not be measured (NaN) is written as null.
+    strict = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in metrics.items()}
+    delay = write_delay()
+
+    def write(staging: pathlib.Path) -> None:
         save_scenario(scenario, staging / "scenario.yaml")
+        time.sleep(delay)
         np.savez_compressed(staging / "log.npz", **log)
-        # Strict JSON: a metric that could not be measured (NaN) is written as null.
-        strict = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in metrics.items()}
+        time.sleep(delay)
         (staging / "metrics.json").write_text(json.dumps(strict, indent=2, sort_keys=True, allow_nan=False) + "\n")
         for name, text in (files or {}).items():
             (staging / name).write_text(text, encoding="utf-8")
-        for name in ("scenario.yaml", "log.npz", "metrics.json", *(files or {})):
-            os.replace(staging / name, out_dir / name)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
+        time.sleep(delay)
+
+    publish_run(out_dir, write)
 
 
 def _progress_printer(name: str):

@@ -51,7 +51,13 @@ from reports.held_object_study import (
     measured_internal_wrenches,
     solve_times,
 )
-from reports.inertia_study import MACRO_MICRO_MODELS, MIN_SINGULAR_VALUE, theorem1_study, within_bounds
+from reports.inertia_study import (
+    MACRO_MICRO_MODELS,
+    MIN_SINGULAR_VALUE,
+    WITHIN_BOUNDS_RTOL,
+    theorem1_study,
+    within_bounds,
+)
 from reports.pages import (
     BODY_BOTTOM,
     BODY_SIZE,
@@ -69,6 +75,18 @@ from reports.pages import (
     stamp_footer,
     table_page,
     wrap,
+)
+from reports.singularity_study import (
+    CONTACT_LOSS_COLUMNS,
+    CONTACT_LOSS_WIDTHS,
+    SINGULARITY_TABLE_COLUMNS,
+    SINGULARITY_TABLE_WIDTHS,
+    available_arms,
+    contact_loss_rows,
+    load_studies,
+    save_studies,
+    singularity_study,
+    singularity_table_rows,
 )
 from reports.tree_study import (
     TreeModel,
@@ -124,9 +142,16 @@ METRIC_UNITS = {
     "position_error_max": ("m", 1e3, "mm", "largest position error norm (motion directions)"),
     "rotation_error_max": ("rad", 1e3, "mrad", "largest orientation error angle |log(R_d R^T)|"),
     "torque_ratio_max": ("1", 100.0, "%", "largest |tau| / effort limit over joints and time"),
-    "torque_saturated_fraction": ("1", 100.0, "%", "fraction of samples with the servo command clamped"),
+    "torque_saturated_fraction": ("1", 100.0, "%", "fraction of samples commanding beyond an effort limit (clamped)"),
     "effort_limited_fraction": ("1", 100.0, "%", "fraction of samples with an applied torque at its effort limit"),
     "non_finite_held_samples": ("samples", 1.0, "samples", "samples where a non-finite input held the command"),
+    "torque_sign_flip_fraction": ("1", 100.0, "%", "servo ticks where a joint's torque step reverses (chatter)"),
+    "torque_chatter": ("", 1.0, "", "true: the flip fraction is above metrics.chatter_warning (lower k_f, README)"),
+    "bypassed_contact_force_max": ("N", 1.0, "N", "largest contact force on a robot before its wrist sensor"),
+    "singularity_bounded_fraction": ("1", 100.0, "%", "fraction of samples with the singularity bound acting"),
+    "force_direction_speed_max": ("m/s", 1e3, "mm/s", "largest tip speed along the force-controlled translations"),
+    "force_measured_max": ("N", 1.0, "N", "largest measured force along the force-controlled translations"),
+    "contact_lost_fraction": ("1", 100.0, "%", "fraction of samples with contact lost (the speed guard acting)"),
     "wall_time": ("s", 1.0, "s", "wall-clock time of the simulation"),
     "real_time_factor": ("1", 1.0, "x", "simulated time / wall time"),
     "duration": ("s", 1.0, "s", "simulated time"),
@@ -134,7 +159,8 @@ METRIC_UNITS = {
     "force_error_max_after_settling": ("N", 1.0, "N", "largest force error norm while holding"),
     "force_setpoint": ("N", 1.0, "N", "largest desired wrench norm while holding"),
     "force_hold_start": ("s", 1.0, "s", "holding starts: last set-point + settle time"),
-    "joint_limit_margin_min": ("rad", 1.0, "rad", "closest approach of any joint to a position limit"),
+    "joint_limit_margin_min": ("rad", 1.0, "rad", "closest approach of a joint moving an operational frame to a limit"),
+    "off_chain_joint_limit_margin_min": ("rad", 1.0, "rad", "closest approach of an off-chain joint to a limit"),
     "dextrous_joint_margin_min": ("rad", 1.0, "rad", "closest approach of a dextrous (micro) joint to a limit"),
     "dextrous_center_deviation_max": ("1", 100.0, "%", "largest |q - centre c_i| of a dextrous joint / half range"),
 }
@@ -183,6 +209,8 @@ class ReportContext:
             operation counts, each effector's tracking).
         robustness_study: include the robustness section (model errors, unknown payloads, noise).
         robustness_draws: the number of seeded model-error draws per scenario in that section.
+        singularity_study: include the section on the singularity bound over random
+            configurations and the force loop's speed guard when contact is lost.
         progress: print progress lines on stderr.
     """
 
@@ -195,6 +223,7 @@ class ReportContext:
     tree_study: bool = True
     robustness_study: bool = True
     robustness_draws: int = 20
+    singularity_study: bool = True
     progress: bool = False
     _runs: dict = dataclasses.field(default_factory=dict, repr=False)
 
@@ -361,7 +390,8 @@ def scenario_settings(scenario: Scenario, built: BuiltDiagram) -> list[str]:
         f"({plant.discrete_contact_approximation or 'default'} contact); logging period "
         f"{scenario.logging.period * 1e3:g} ms",
         f"servo level {scenario.servo.rate:g} Hz; dynamic-parameter level {scenario.estimator.rate:g} Hz "
-        f"(max effective inertia {scenario.estimator.max_effective_inertia:g}); null-space damping "
+        f"(singularity bound: effective mass {built.estimator.max_effective_inertia:.3g} kg, rotations scaled by "
+        f"L = {built.estimator.characteristic_length:.3g} m); null-space damping "
         f"{scenario.servo.null_space_damping:g} 1/s; torque saturation "
         f"{'on' if scenario.servo.saturate_torques else 'off'}",
         f"robot {scenario.robots[0].name!r}: {pathlib.Path(scenario.robots[0].file).name}, "
@@ -513,6 +543,12 @@ def torque_page(run: ScenarioRun, number: int) -> Figure:
         subtitle=(
             "commanded generalized force; dashed: the controller model's effort limits; "
             f"samples with a clamped command: {100 * saturated:.3g} %"
+            + (
+                f"; CHATTER: {100 * run.metrics['torque_sign_flip_fraction']:.3g} % of the servo ticks reverse a "
+                "torque step"
+                if run.metrics.get("torque_chatter")
+                else ""
+            )
         ),
     )
     for i, ax in enumerate(axes.flat):
@@ -945,8 +981,9 @@ def theorem1_table_page(number: int, studies: dict[str, dict], out_dir: pathlib.
         wrap(
             "η = λ_max(W S⁻¹ Wᵀ) and its bound σ_max(W)²/λ_min(S) over the samples, 1/kg (1/(kg·m²) in rotation); "
             "redrawn: configurations rejected as near-singular (σ_min(J_μ) < "
-            f"{MIN_SINGULAR_VALUE:g}); within bounds: the share of samples with (1 − 1e-9)/(1 + η λ_k(Λ_μ)) ≤ "
-            "λ_k(Λ)/λ_k(Λ_μ) ≤ 1 + 1e-9 for every k (a rounding tolerance; Theorem 1 demands 100 %)."
+            f"{MIN_SINGULAR_VALUE:g}); within bounds: the share of samples with (1 − {WITHIN_BOUNDS_RTOL:g})/"
+            f"(1 + η λ_k(Λ_μ)) ≤ λ_k(Λ)/λ_k(Λ_μ) ≤ 1 + {WITHIN_BOUNDS_RTOL:g} for every k (a rounding tolerance, "
+            "the eigenvalues taken from Λ⁻¹ and Λ_μ⁻¹ directly; Theorem 1 demands 100 %)."
         ),
     )
     rows = [theorem1_summary_row(name, s) for name, s in statistics.items()]
@@ -1223,11 +1260,13 @@ def held_object_intro_page(number: int, names: list[str], skipped: list[str]) ->
         "spends on its own motion and F_L what the object needs. Any split Σ F_i = F⊕ moves the object alike; "
         'the paper chooses it "based on the minimization of the total joint actuator efforts".\n\n'
         "The allocation. The AugmentedObjectAllocator (systems/allocator.py) solves, every servo tick, "
-        "minimize Σ Γ_iᵀ W Γ_i with Γ_i = J_iᵀ F_i, W = diag(1/τ_limit²) (so that 1 is one joint at its effort "
-        "limit), subject to Σ F_i = F⊕, every joint's effort limit, and s − δ ≤ E (F − a) ≤ s + δ: E maps the "
-        "wrenches the effectors apply to the object, F_i − a_i, to its internal wrenches (per consecutive grasp "
-        "pair, the squeeze ½ (f_i − f_j)·e along the grasp line e, in N, and for spatial grasps the twist about "
-        "it, in N·m), held within the band s ± δ of the scenario's allocator section. A QP (OSQP, warm-started).\n\n"
+        "minimize ‖Γ‖²_W, the effort of the torques the joints receive, Γ = Σ_i J_iᵀ F_i + Γ_N (a joint that "
+        "several effectors share counted once; Γ_N the null-space torques of eq. 9, 10, 13), W = diag(1/τ_limit²) "
+        "(so that 1 is one joint at its effort limit), subject to Σ F_i = F⊕, every joint's effort limit, and "
+        "s − δ ≤ E (F − a) ≤ s + δ: E maps the wrenches the effectors apply to the object, F_i − a_i, to its "
+        "internal wrenches (per consecutive grasp pair, the squeeze ½ (f_i − f_j)·e along the grasp line e, in "
+        "N, and for spatial grasps the twist about it, in N·m), held within the band s ± δ of the scenario's "
+        "allocator section. A QP (OSQP, warm-started).\n\n"
         "The pages. For each scenario: the object's pose error (its point O through the first grasp); each arm's "
         "|τ|/τ_limit per joint; the internal wrenches, commanded (the allocator's E (F − a), logged) and measured "
         "(E W with W the wrench each tool applies to the object at O, from its wrist sensor's weld reaction, "
@@ -1392,7 +1431,8 @@ def held_object_effort_page(number: int, run: ScenarioRun, comparison: dict) -> 
     statistics = allocation_statistics(comparison)
     figure = new_page(
         f"{number}  {run.label}: effort of three allocations of the same F⊕",
-        subtitle="Σ_i Γ_iᵀ W Γ_i = Σ (Γ/τ_limit)² on the logged states and F⊕ (1: one joint at its limit)",
+        subtitle="‖Γ‖²_W = Σ (Γ/τ_limit)², Γ = Σ_i J_iᵀ F_i + Γ_N, on the logged states and F⊕ "
+        "(1: one joint at its limit)",
     )
     left = MARGIN_LEFT + 0.1
     width = MARGIN_RIGHT - left
@@ -1521,6 +1561,7 @@ def held_object_numbers(run: ScenarioRun, measured) -> list[list[str]]:
         [
             "allocation_status",
             f"exact {int(np.sum(status == 0))}, softened {int(np.sum(status == 1))}, "
+            f"internal band softened too {int(np.sum(status == 3))}, "
             f"held {int(np.sum(status == 2))} of {status.size} samples",
         ]
     ]
@@ -1978,6 +2019,102 @@ def tree_sections(context: ReportContext) -> list[Section]:
 
 
 # --------------------------------------------------------------------------------------------
+# Singularities and contact loss (reports/singularity_study.py computes the table).
+
+SINGULARITY_TITLE = "Singularities and contact loss"
+SINGULARITY_DIR = "singularity"
+SINGULARITY_SAMPLES = 2000
+# (label, scenario, overrides) of the contact-loss table; each needs its scenario in the report.
+CONTACT_LOSS_RUNS = (
+    ("puma_surface_force", "puma_surface_force", ()),
+    (
+        "table 5 cm lower",
+        "puma_surface_force",
+        ("duration=1.0", "directives[1].add_weld.X_PC.translation=[0.6,-0.15,0.35]"),
+    ),
+    (
+        "table removed, 40 N",
+        "puma_surface_force",
+        ("duration=0.9", "directives=[]", "forces[0].setpoints[1].wrench=[0,0,0,0,0,-40.0]"),
+    ),
+    ("puma_surface_drop", "puma_surface_drop", ()),
+    ("puma_surface_drop, no guard", "puma_surface_drop", ("servo.force_speed_limit=.inf",)),
+)
+
+
+def singularity_pages(context: ReportContext, number: int) -> Iterable[Figure]:
+    folder = context.out_dir / SINGULARITY_DIR
+    context.say(f"singularity study: {SINGULARITY_SAMPLES} configurations per arm -> {folder}")
+    arms = available_arms()
+    save_studies(
+        {
+            name: singularity_study(robot=robot, frame=frame, samples=SINGULARITY_SAMPLES, seed=0)
+            for name, (robot, frame) in arms.items()
+        },
+        folder,
+    )
+    yield table_page(
+        f"{number}  The singularity bound over random configurations",
+        SINGULARITY_TABLE_COLUMNS,
+        singularity_table_rows(load_studies(folder)),
+        subtitle=f"{folder}/singularity_<k>.npz",
+        column_widths=SINGULARITY_TABLE_WIDTHS,
+        intro=wrap(
+            "The estimator scales the rotational rows of J by the arm's characteristic length L (the length of "
+            "its kinematic chain to the operational point), so that Λ_s⁻¹ = D J A⁻¹ Jᵀ D is in 1/kg in every "
+            "direction, and bounds Λ_s's eigenvalues (effective masses) by M_max = moving mass / 0.02². Λ is "
+            "exact wherever no effective mass exceeds M_max; within that neighbourhood of a singularity it is "
+            "clipped, continuously. Configurations are uniform within the joint limits (±π where a joint has "
+            "none); 'old bound': where an eigenvalue of the unscaled Λ (kg and kg·m² mixed) exceeded 500, the "
+            "former bound. Changes "
+            "are relative, in the scaled single-unit norm, over the configurations where the bound acts: there "
+            "the exact Λ has an effective mass far above M_max, which the bound removes, so the change is large "
+            "by design, and confined to those few configurations. 'eff. mass': the median, over those "
+            "configurations, of the largest effective mass of the exact Λ_s."
+        ),
+    )
+    names = context.scenario_names
+    if "puma_surface_drop" not in names:
+        return
+    rows = []
+    for label, name, overrides in CONTACT_LOSS_RUNS:
+        if name not in names:
+            continue
+        subdir = f"{SINGULARITY_DIR}/{label.replace(' ', '_').replace(',', '')}" if overrides else None
+        run = context.run(name, overrides, subdir=subdir, label=label)
+        rows.append((label, run.metrics, run.scenario.servo.force_speed_limit))
+    yield table_page(
+        f"{number}  Contact lost under force control",
+        CONTACT_LOSS_COLUMNS,
+        contact_loss_rows(rows),
+        column_widths=CONTACT_LOSS_WIDTHS,
+        subtitle=f"{context.out_dir}/<scenario>/metrics.json, {context.out_dir / SINGULARITY_DIR}/<variant>/",
+        intro=wrap(
+            "The force loop of puma_surface_force (10 N along z) when the surface is not where it expects it: the"
+            " table 5 cm lower, the table removed with a 40 N set-point, and puma_surface_drop, where the tip "
+            "slides over the edge of its table onto one 5 cm lower. Where contact is lost (measured force below "
+            "half the set-point) and the force loop would drive the tip faster than servo.force_speed_limit, the "
+            "force-controlled translation is velocity controlled at that limit (status bit 3, 'contact lost'), so"
+            " the tip follows the missing surface at no more than the limit and meets it with an impact bounded "
+            "by that speed. 'no guard': the limit set to infinity, as before the guard existed."
+        ),
+    )
+
+
+@register_section_builder
+def singularity_sections(context: ReportContext) -> list[Section]:
+    if not context.singularity_study:
+        return []
+    return [
+        Section(
+            title=SINGULARITY_TITLE,
+            pages=singularity_pages,
+            summary="where the singularity bound acts on random configurations; the force loop's speed guard",
+        )
+    ]
+
+
+# --------------------------------------------------------------------------------------------
 # Title page and the writer.
 
 
@@ -2108,6 +2245,7 @@ def build_report(
     tree_study: bool = True,
     robustness_study: bool = True,
     robustness_draws: int = 20,
+    singularity_study: bool = True,
     overrides: Sequence[str] = (),
 ) -> pathlib.Path:
     """Runs the report's scenarios and writes `out_dir/opspace_report.pdf`; returns its path.
@@ -2134,6 +2272,9 @@ def build_report(
             model-error draws on puma_free_motion and dual_puma_object, unknown payloads with and
             without integral action, sensor noise on puma_surface_force (those that are covered).
         robustness_draws: model-error draws per scenario in that section.
+        singularity_study: include the section on the singularity bound (where it acts over random
+            configurations of the PUMA, the UR5, the iiwa) and on contact lost under force control
+            (puma_surface_force's variants and puma_surface_drop, when covered).
         overrides: `--set`-style overrides applied to every run, e.g. ["duration=0.5"].
 
     Raises:
@@ -2157,6 +2298,7 @@ def build_report(
         tree_study=tree_study,
         robustness_study=robustness_study,
         robustness_draws=robustness_draws,
+        singularity_study=singularity_study,
         progress=progress,
     )
     sections = [section for builder in SECTIONS for section in builder(context)]

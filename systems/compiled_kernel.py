@@ -118,10 +118,12 @@ class CompiledKernel:
         self._estimator_terms.argtypes = [pointer, pointer]
         self._estimator_terms.restype = None
         self._estimator_model = library.opspace_estimator_model
-        self._estimator_model.argtypes = [pointer, ctypes.c_double, pointer]
+        self._estimator_model.argtypes = [pointer, ctypes.c_double, pointer, pointer]
         self._estimator_model.restype = ctypes.c_int
         self._model_out = np.empty(kernel_codegen.estimator_model_size(model))
         self._model_address = self._model_out.ctypes.data
+        self._row_scale = np.ones(model.num_directions)
+        self._row_scale_address = self._row_scale.ctypes.data
         n, m = model.num_velocities, model.num_directions
         self._model_fields = []
         offset = 0
@@ -142,7 +144,7 @@ class CompiledKernel:
             offset += size
         self._model_flags = offset  # has_null_space, min_singular_value, bounded
         self.tick_function = library.opspace_servo_tick
-        self.tick_function.argtypes = [pointer] * 9
+        self.tick_function.argtypes = [pointer] * 10
         self.tick_function.restype = ctypes.c_int
         self.servo_terms_size = kernel_codegen.servo_terms_size(model)
         self.estimator_terms_size = kernel_codegen.estimator_terms_size(model)
@@ -181,13 +183,20 @@ class CompiledKernel:
             offset += block.size
         return frames, out[offset:]
 
-    def operational_model(self, time: float, q, epsilon: float):
-        """`operational_space_model` at the positions q, in one compiled call (None when A is not
-        positive definite there: the caller then keeps its own evaluation)."""
+    def operational_model(self, time: float, q, epsilon: float, row_scale=None):
+        """`operational_space_model` at the positions q (with its `row_scale`, None: 1), in one
+        compiled call (None when A is not positive definite there: the caller then keeps its own
+        evaluation)."""
         from systems.operational_space import OperationalSpaceModel
 
         self._state[: self.model.num_positions] = q
-        if not self._estimator_model(self._estimator_addresses[0], float(epsilon), self._model_address):
+        if row_scale is None:
+            self._row_scale[:] = 1.0
+        else:
+            self._row_scale[:] = row_scale
+        if not self._estimator_model(
+            self._estimator_addresses[0], float(epsilon), self._row_scale_address, self._model_address
+        ):
             return None
         out = self._model_out.copy()
         arrays = {name: out[part].reshape(shape) for name, part, shape in self._model_fields}
@@ -331,7 +340,7 @@ class CompiledServoLaw:
         self._slices = [slice(int(a), int(b)) for a, b in zip(starts[:-1], starts[1:])]
         self._model_size = sum(size for _, size in kernel_codegen.model_layout(m, n))
         self._model_buffer = np.zeros(self._model_size)
-        self._outputs = np.zeros(n + m + 1)
+        self._outputs = np.zeros(n + m + 1 + n)
         self._model = None
         base = self._inputs.ctypes.data
         itemsize = self._inputs.itemsize
@@ -343,12 +352,14 @@ class CompiledServoLaw:
             out,
             out + itemsize * n,
             out + itemsize * (n + m),
+            out + itemsize * (n + m + 1),
         )
         self._function = kernel.tick_function
         self._module_tick = None if kernel.module is None else kernel.module.tick
         self.Gamma = self._outputs[:n]
         self.F = self._outputs[n : n + m]
-        self._status = self._outputs[n + m :]
+        self._status = self._outputs[n + m : n + m + 1]
+        self.null_space_force = self._outputs[n + m + 1 :]
 
     def _pack(self, model) -> None:
         self._model_buffer[:] = np.concatenate(
@@ -358,26 +369,31 @@ class CompiledServoLaw:
                 model.p,
                 model.N_T_g,
                 model.N_T_A.ravel(),
-                [1.0 if model.has_null_space else 0.0],
+                model.N_T.ravel(),
+                [1.0 if model.has_null_space else 0.0, 1.0 if model.bounded else 0.0],
             ]
         )
         self._model = model
 
     def tick(self, x, model, desired_motion, desired_wrench, measured_wrench, outputs=None) -> int:
-        """Γ, F and the status for these inputs, into `outputs` = (Γ, F, status) float64 arrays
-        (the servo's discrete state) or else into `self.Gamma`, `self.F`; returns the status bits.
-        With bit 1 (a non-finite input) set, Γ and F are not written: they keep their values."""
+        """Γ, F, the status and the null-space force N_T (g + b − k_vn A v) for these inputs, into
+        `outputs` = (Γ, F, status, null-space force) float64 arrays (the servo's discrete state) or
+        else into `self.Gamma`, `self.F`, `self.null_space_force`; returns the status bits. With
+        bit 1 (a non-finite input) set, Γ, F and the null-space force are not written: they keep
+        their values."""
         if model is not self._model:
             self._pack(model)
         if self._module_tick is not None:
-            Gamma, F, status = outputs if outputs is not None else (self.Gamma, self.F, self._status)
+            if outputs is None:
+                outputs = (self.Gamma, self.F, self._status, self.null_space_force)
             inputs = (x, desired_motion, desired_wrench, measured_wrench)
-            return self._module_tick(self._parameters, *inputs, self._model_buffer, Gamma, F, status)
+            return self._module_tick(self._parameters, *inputs, self._model_buffer, *outputs)
         status = self._ctypes_tick(x, desired_motion, desired_wrench, measured_wrench)
         if outputs is not None:
             if not status & 2:
                 outputs[0][:] = self.Gamma
                 outputs[1][:] = self.F
+                outputs[3][:] = self.null_space_force
             outputs[2][0] = status
         return status
 

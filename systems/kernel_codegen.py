@@ -7,7 +7,7 @@
   J_WO (6×nv, row-major, rows [ω; v] in world), J̇v (6); then b(q, v) (nv). Straight-line code,
   one `const double` per node of the cleaned graph (each shared subexpression once).
 * `opspace_estimator_terms(x, out)`: A (nv×nv, row-major), g = −τ_g (nv), then each frame's J_WO.
-* `opspace_estimator_model(x, ε, out)`: the estimator's whole model from those terms, as
+* `opspace_estimator_model(x, ε, D, out)`: the estimator's whole model from those terms, as
   `systems.operational_space.operational_space_model` computes it (A⁻¹ through Cholesky, Λ by the
   bounded inverse of J A⁻¹ Jᵀ through a cyclic Jacobi eigen-decomposition, J̄, N_T, p, N_T g, N_T A).
 * `opspace_servo_tick(...)`: the servo law of `OperationalSpaceServo.CalcControl` (non-augmented
@@ -161,7 +161,16 @@ def parameter_layout(m: int, n: int) -> list[tuple[str, int]]:
 
 def model_layout(m: int, n: int) -> list[tuple[str, int]]:
     """The estimator's model as the tick reads it (doubles), in this order."""
-    return [("Lambda", m * m), ("Jbar", n * m), ("p", m), ("N_T_g", n), ("N_T_A", n * n), ("has_null_space", 1)]
+    return [
+        ("Lambda", m * m),
+        ("Jbar", n * m),
+        ("p", m),
+        ("N_T_g", n),
+        ("N_T_A", n * n),
+        ("N_T", n * n),
+        ("has_null_space", 1),
+        ("bounded", 1),
+    ]
 
 
 _TICK = r"""
@@ -210,11 +219,13 @@ static void matvec_transposed(const double* A, const double* x, int rows, int co
   }
 }
 
-/* Returns the status bits: 1 torque saturation, 2 non-finite input met (Γ, F not written). */
+/* Returns the status bits as OperationalSpaceServo._update composes them: 1 torque saturation,
+   2 non-finite input met (Γ, F and the null-space force not written), 4 the model's singularity
+   bound acting (not with a non-finite state, as there). */
 int opspace_servo_tick(const double* restrict P, const double* restrict x, const double* restrict desired_motion,
                        const double* restrict desired_wrench, const double* restrict measured_wrench,
                        const double* restrict model, double* restrict Gamma_out, double* restrict F_out,
-                       double* restrict status_out) {
+                       double* restrict status_out, double* restrict null_out) {
   for (int i = 0; i < NQ + NV; ++i)
     if (!isfinite(x[i])) { status_out[0] = 2.0; return 2; }
   double T[SERVO_TERMS];
@@ -240,7 +251,9 @@ int opspace_servo_tick(const double* restrict P, const double* restrict x, const
   const double* p = Jbar + NV * MDIR;
   const double* N_T_g = p + MDIR;
   const double* N_T_A = N_T_g + NV;
-  const int has_null_space = N_T_A[NV * NV] != 0.0;
+  const double* N_T = N_T_A + NV * NV;
+  const int has_null_space = N_T[NV * NV] != 0.0;
+  const int bounded_bit = N_T[NV * NV + 1] != 0.0 ? 4 : 0;
 
   double J[MDIR * NV], Jdot_v[MDIR], error[MDIR], xdot_d[MDIR], xddot_d[MDIR], F_d[MDIR], F_s[MDIR];
   int row = 0;
@@ -296,11 +309,18 @@ int opspace_servo_tick(const double* restrict P, const double* restrict x, const
     for (int i = 0; i < MDIR; ++i) F[i] += a[i] - c[i];
   }
   matvec_transposed(J, F, MDIR, NV, Gamma); /* eq. (3) */
+  double null_space[NV];
+  for (int i = 0; i < NV; ++i) null_space[i] = 0.0;
   if (has_null_space) {
-    /* N_T (g − k_vn A v), eq. (9), (10) */
-    double NAv[NV];
+    /* N_T (g + b − k_vn A v), eq. (9), (10): with Jᵀ J̄ᵀ (b + g) above, all of b and g are
+       compensated, also in the directions the singularity bound leaves to the null space. */
+    double NAv[NV], NTb[NV];
     matvec(N_T_A, v, NV, NV, NAv);
-    for (int i = 0; i < NV; ++i) Gamma[i] += N_T_g[i] - k_vn * NAv[i];
+    matvec(N_T, b, NV, NV, NTb);
+    for (int i = 0; i < NV; ++i) {
+      null_space[i] = N_T_g[i] + NTb[i] - k_vn * NAv[i];
+      Gamma[i] += null_space[i];
+    }
   }
   int status = 0;
   if (saturate) {
@@ -314,9 +334,14 @@ int opspace_servo_tick(const double* restrict P, const double* restrict x, const
   double total = 0.0;
   for (int i = 0; i < NV; ++i) total += Gamma[i];
   for (int i = 0; i < MDIR; ++i) total += F[i];
-  if (!isfinite(total)) { status_out[0] = 2.0; return 2; }
+  if (!isfinite(total)) { status_out[0] = (double)(2 | bounded_bit); return 2 | bounded_bit; }
   for (int i = 0; i < NV; ++i) Gamma_out[i] = Gamma[i];
   for (int i = 0; i < MDIR; ++i) F_out[i] = F[i];
+  double null_total = 0.0;
+  for (int i = 0; i < NV; ++i) null_total += null_space[i];
+  if (isfinite(null_total))
+    for (int i = 0; i < NV; ++i) null_out[i] = null_space[i];
+  status |= bounded_bit;
   status_out[0] = (double)status;
   return status;
 }
@@ -402,8 +427,11 @@ static int spd_inverse(const double* A, double* inverse) {
 
 /* The model of operational_space_model at the positions x[0:NQ]; out: A, A_inv, J, Lambda, Jbar,
    N_T (n², n², m n, m², n m, n²), g, p, N_T_g (n, m, n), N_T_A (n²), has_null_space, sigma_min,
-   bounded. Returns 0 when A is not positive definite (nothing meaningful written). */
-int opspace_estimator_model(const double* restrict x, double epsilon, double* restrict out) {
+   bounded. D: the row scale (L for rotational rows, 1 for translational ones), so that the bound
+   acts on Λ_s⁻¹ = D J A⁻¹ Jᵀ D in 1/kg and Λ = D Λ_s D. Returns 0 when A is not positive definite
+   (nothing meaningful written). */
+int opspace_estimator_model(const double* restrict x, double epsilon, const double* restrict D,
+                            double* restrict out) {
   double T[NV * NV + NV + NFRAMES * 6 * NV];
   opspace_estimator_terms(x, T);
   double* A = out;
@@ -442,8 +470,9 @@ int opspace_estimator_model(const double* restrict x, double epsilon, double* re
       Lambda_inv[i * MDIR + j] = s;
     }
   for (int i = 0; i < MDIR; ++i)
-    for (int j = 0; j < MDIR; ++j) S[i * MDIR + j] = 0.5 * (Lambda_inv[i * MDIR + j] + Lambda_inv[j * MDIR + i]);
-  /* bounded_inverse: 1/σ for σ ≥ ε, σ/ε² below */
+    for (int j = 0; j < MDIR; ++j)
+      S[i * MDIR + j] = 0.5 * D[i] * D[j] * (Lambda_inv[i * MDIR + j] + Lambda_inv[j * MDIR + i]);
+  /* bounded_inverse of the scaled Λ_s⁻¹: 1/σ for σ ≥ ε, σ/ε² below; Λ = D Λ_s D */
   double w[MDIR], U[MDIR * MDIR], f[MDIR];
   symmetric_eigen(MDIR, S, w, U);
   double sigma_min = w[0];
@@ -456,7 +485,7 @@ int opspace_estimator_model(const double* restrict x, double epsilon, double* re
     for (int j = 0; j < MDIR; ++j) {
       double s = 0.0;
       for (int k = 0; k < MDIR; ++k) s += U[i * MDIR + k] * f[k] * U[j * MDIR + k];
-      Lambda[i * MDIR + j] = s;
+      Lambda[i * MDIR + j] = D[i] * s * D[j];
     }
   /* J̄ = A⁻¹ Jᵀ Λ, eq. (8): (J A⁻¹)ᵀ Λ, A⁻¹ symmetric */
   for (int i = 0; i < NV; ++i)
@@ -518,22 +547,22 @@ static int opspace_buffer(PyObject* object, Py_buffer* view, int writable, Py_ss
 
 static PyObject* opspace_py_tick(PyObject* self, PyObject* const* args, Py_ssize_t nargs) {
   (void)self;
-  static const Py_ssize_t counts[9] = {PARAMETER_SIZE, NQ + NV, 24 * NFRAMES, 6 * NFRAMES, 6 * NFRAMES,
-                                       MODEL_SIZE, NV, MDIR, 1};
-  if (nargs != 9) {
+  static const Py_ssize_t counts[10] = {PARAMETER_SIZE, NQ + NV, 24 * NFRAMES, 6 * NFRAMES, 6 * NFRAMES,
+                                        MODEL_SIZE, NV, MDIR, 1, NV};
+  if (nargs != 10) {
     PyErr_SetString(PyExc_TypeError, "tick(parameters, x, desired_motion, desired_wrench, measured_wrench, "
-                                     "model, Gamma, F, status) takes 9 arrays");
+                                     "model, Gamma, F, status, null_space_force) takes 10 arrays");
     return NULL;
   }
-  Py_buffer views[9];
-  for (int i = 0; i < 9; ++i)
+  Py_buffer views[10];
+  for (int i = 0; i < 10; ++i)
     if (!opspace_buffer(args[i], &views[i], i >= 6, counts[i])) {
       for (int j = 0; j < i; ++j) PyBuffer_Release(&views[j]);
       return NULL;
     }
   const int status = opspace_servo_tick(views[0].buf, views[1].buf, views[2].buf, views[3].buf, views[4].buf,
-                                        views[5].buf, views[6].buf, views[7].buf, views[8].buf);
-  for (int i = 0; i < 9; ++i) PyBuffer_Release(&views[i]);
+                                        views[5].buf, views[6].buf, views[7].buf, views[8].buf, views[9].buf);
+  for (int i = 0; i < 10; ++i) PyBuffer_Release(&views[i]);
   return PyLong_FromLong(status);
 }
 

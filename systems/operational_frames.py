@@ -56,28 +56,52 @@ def resolve_frame(plant, name: str, model_instance: str = ""):
     if model_instance:
         instance = resolve_model_instance(plant, model_instance)
         if not plant.HasFrameNamed(name, instance):
-            raise ValueError(f"frame={name!r} is not a frame of model instance {model_instance!r}")
+            hint = _hint(model_frame_names(plant, [instance]))
+            raise ValueError(f"frame={name!r} is not a frame of model instance {model_instance!r} (frames: {hint})")
         return plant.GetFrameByName(name, instance)
     if not plant.HasFrameNamed(name):
-        names = _frame_names(plant)
-        hint = ", ".join(names[:12]) + (", ..." if len(names) > 12 else "")
-        raise ValueError(f"frame={name!r} is not a frame of the robot model (frames: {hint})")
+        raise ValueError(
+            f"frame={name!r} is not a frame of the robot model (frames: {_hint(model_frame_names(plant))})"
+        )
     try:
         return plant.GetFrameByName(name)
     except RuntimeError:
         raise ValueError(f"frame={name!r} is in several model instances: set model_instance") from None
 
 
-def _frame_names(plant) -> list[str]:
+def _hint(names: list[str], count: int = 16) -> str:
+    return ", ".join(names[:count]) + (", ..." if len(names) > count else "")
+
+
+def model_frame_names(plant, instances=None) -> list[str]:
+    """The frames a model file names, for a hint: its named frames (`<frame>`s), then its body
+    frames in model order; not Drake's own frames (the world, `__model__`, the frames Drake adds
+    for each joint, `<joint>_parent`, `<joint>_..._F`, ...).
+
+    Args:
+        instances: the model instances to list (default: every instance but the world's).
+    """
     from pydrake.multibody.tree import ModelInstanceIndex
 
-    names = set()
-    for i in range(plant.num_model_instances()):
-        for index in plant.GetFrameIndices(ModelInstanceIndex(i)):
-            name = plant.get_frame(index).name()
-            if name and not name.startswith("_"):
-                names.add(name)
-    return sorted(names)
+    if instances is None:
+        instances = [ModelInstanceIndex(i) for i in range(plant.num_model_instances())]
+    instances = [i for i in instances if i != plant.world_body().model_instance()]
+    joints = [plant.get_joint(j) for j in plant.GetJointIndices()]
+    joint_frames = {int(f.index()) for j in joints for f in (j.frame_on_parent(), j.frame_on_child())}
+    joint_prefixes = tuple(f"{j.name()}_" for j in joints)
+    named, bodies = [], []
+    for instance in instances:
+        for index in plant.GetFrameIndices(instance):
+            frame = plant.get_frame(index)
+            if frame.is_body_frame():
+                bodies.append(frame.name())
+            elif not (
+                int(index) in joint_frames
+                or frame.name().startswith("_")
+                or (frame.name().startswith(joint_prefixes) and frame.name().endswith(("_F", "_M")))
+            ):
+                named.append(frame.name())
+    return list(dict.fromkeys(named + bodies))
 
 
 class OperationalFrames:
@@ -122,9 +146,47 @@ class OperationalFrames:
     def configs(self) -> list[OperationalFrameConfig]:
         return self._configs
 
+    def frame(self, k: int):
+        """The plant frame F of operational frame k."""
+        return self._frames[k]
+
     def rows(self, k: int) -> np.ndarray:
         """The spatial rows (into [ω; v]) kept for frame k."""
         return self._rows[k]
+
+    def rotational_rows(self) -> np.ndarray:
+        """Per stacked operational row: True for a rotational ([ω]) row, False for a translational one."""
+        return np.concatenate([rows < 3 for rows in self._rows])
+
+    def chain_length(self) -> float:
+        """The characteristic length L of the arm, m: the longest kinematic chain from the world to an
+        operational point, summed over its links (the distance, fixed in each body, from where a
+        joint enters the body to where the next one leaves it, or to the operational point), plus
+        the travel of its prismatic joints. An upper bound on the reach; it scales with the model's
+        lengths (a model drawn in mm gives 1000 × the value in m).
+        """
+        plant = self._plant
+        joint_of_child = {}
+        for index in plant.GetJointIndices():
+            joint = plant.get_joint(index)
+            joint_of_child[joint.child_body().index()] = joint
+        world = plant.world_body().index()
+        lengths = []
+        for frame, offset in zip(self._frames, self._offsets):
+            X_BF = frame.GetFixedPoseInBodyFrame()
+            point = X_BF.translation() + X_BF.rotation().matrix() @ offset  # O in its body B
+            body = frame.body().index()
+            length = 0.0
+            while body != world and body in joint_of_child:
+                joint = joint_of_child[body]
+                length += float(np.linalg.norm(point - joint.frame_on_child().GetFixedPoseInBodyFrame().translation()))
+                if joint.type_name() == "prismatic":
+                    travel = np.abs(np.concatenate([joint.position_lower_limits(), joint.position_upper_limits()]))
+                    length += float(travel[np.isfinite(travel)].max(initial=0.0))
+                point = joint.frame_on_parent().GetFixedPoseInBodyFrame().translation()
+                body = joint.parent_body().index()
+            lengths.append(length)
+        return max(lengths)
 
     def pose(self, context, k: int) -> tuple[np.ndarray, np.ndarray]:
         """(R_WO, p_WO) of operational frame k for the positions in `context`."""

@@ -25,6 +25,7 @@ from diagrams.run import run_scenario
 from diagrams.scenario import RobotConfig, builtin_scenarios, load_scenario
 from systems import compiled_kernel
 from systems.compiled_kernel import load_kernel
+from systems.estimator import DynamicParameterEstimatorConfig, singularity_bound
 from systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
 from systems.operational_space import operational_space_model
 from systems.recursive_dynamics import (
@@ -36,7 +37,14 @@ from systems.recursive_dynamics import (
     mass_matrix,
     outward,
 )
-from systems.servo import OperationalSpaceServo, OperationalSpaceServoConfig, TaskGainsConfig
+from systems.servo import (
+    STATUS_NON_FINITE_HELD,
+    STATUS_SINGULARITY_BOUNDED,
+    STATUS_TORQUE_SATURATED,
+    OperationalSpaceServo,
+    OperationalSpaceServoConfig,
+    TaskGainsConfig,
+)
 
 # Both sides compute the same quantities in a different order of floating-point operations: they
 # agree to round-off, ~1e-15 relative (measured ≤ 1.2e-13 absolute on the torso's A, entries ~10).
@@ -203,9 +211,12 @@ def _desired(rng, k):
 CASES = {
     # name: (model, servo config)
     "puma motion": ("puma_free_motion", OperationalSpaceServoConfig()),
-    "puma force": (
+    "puma force": (  # without the force-direction speed guard, which keeps Drake's evaluation
         "puma_surface_force",
-        OperationalSpaceServoConfig(tasks=[TaskGainsConfig(force_directions=["vz"], task_frame_rpy=[0.1, 0.2, 0.3])]),
+        OperationalSpaceServoConfig(
+            tasks=[TaskGainsConfig(force_directions=["vz"], task_frame_rpy=[0.1, 0.2, 0.3])],
+            force_speed_limit=math.inf,
+        ),
     ),
     "iiwa null space": ("iiwa_redundant", OperationalSpaceServoConfig(null_space_damping=7.0)),
     "tree two frames": ("tree_five_link", OperationalSpaceServoConfig()),
@@ -227,7 +238,7 @@ def test_compiled_tick_matches_calc_control(models, case):
     k = compiled.task_frame_count
     estimator_frames = OperationalFrames(plant, frames)
     context = plant.CreateDefaultContext()
-    saturated_seen = unsaturated_seen = 0
+    saturated_seen = unsaturated_seen = null_space_seen = 0
     for i, x in enumerate(_random_states(plant, 30, seed=4)):
         # The estimator's model at a nearby configuration (it is held between updates).
         plant.SetPositions(context, x[: plant.num_positions()] + rng.normal(scale=0.01, size=plant.num_positions()))
@@ -254,19 +265,39 @@ def test_compiled_tick_matches_calc_control(models, case):
             measured_wrench=measured_wrench,
         )
         status = law.tick(x, model, desired_motion, desired_wrench, measured_wrench)
-        assert status == (1 if saturated else 0)
+        # The bits as the servo's _update composes them: the tick's, and the model's bound.
+        assert status == int(saturated) | (STATUS_SINGULARITY_BOUNDED if model.bounded else 0)
+        # The null-space force state N_T (g + b − k_vn A v), with b at the state x.
+        plant.SetPositionsAndVelocities(context, x)
+        null_space = reference.CalcNullSpaceForce(model, x[plant.num_positions() :], plant.CalcBiasTerm(context))
+        _assert_agrees(law.null_space_force, null_space, f"{case} null-space force")
+        null_space_seen += bool(np.any(null_space))
         if law._module_tick is not None:
             # The CPython-module tick and the ctypes one run the same compiled function: same bits.
             Gamma_module, F_module = law.Gamma.copy(), law.F.copy()
             assert law._ctypes_tick(x, desired_motion, desired_wrench, measured_wrench) == status
             np.testing.assert_array_equal(law.Gamma, Gamma_module)
             np.testing.assert_array_equal(law.F, F_module)
-        saturated_seen += saturated
-        unsaturated_seen += not saturated
+        saturated_seen += bool(saturated & STATUS_TORQUE_SATURATED)
+        unsaturated_seen += not saturated & STATUS_TORQUE_SATURATED
         _assert_agrees(law.F, F, f"{case} F")
         _assert_agrees(law.Gamma, Gamma, f"{case} Gamma")
     # The random references drive the torques past the limits on some ticks and not on others.
     assert saturated_seen > 0 and unsaturated_seen > 0
+    # The redundant arm's null-space force (with N_T b) is exercised, not only zeros.
+    assert null_space_seen > 0 or plant.num_velocities() <= law.kernel.model.num_directions
+
+
+def test_force_speed_guard_keeps_drakes_evaluation(models):
+    # The force-direction speed guard is not in the compiled law: a servo where it can act (a force
+    # direction and a finite force_speed_limit) runs the reference law; with inf it is compiled.
+    plant, frames = models["puma_surface_force"]
+    tasks = [TaskGainsConfig(force_directions=["vz"])]
+    guarded = OperationalSpaceServoConfig(tasks=tasks, force_speed_limit=0.1)
+    assert not OperationalSpaceServo(plant=plant, frames=frames, config=guarded).compiled
+    if compiled_kernel.compiler_command() is not None:
+        unguarded = dataclasses.replace(guarded, force_speed_limit=math.inf)
+        assert OperationalSpaceServo(plant=plant, frames=frames, config=unguarded).compiled
 
 
 @needs_compiler
@@ -287,13 +318,20 @@ def test_compiled_tick_holds_on_non_finite_input(models):
         epsilon=1 / 500.0,
     )
     desired_motion, wrench, _ = _desired(rng, 1)
-    assert law.tick(x, model, desired_motion, wrench, wrench) in (0, 1)
-    held = law.Gamma.copy(), law.F.copy()
+    bound = STATUS_SINGULARITY_BOUNDED if model.bounded else 0
+    assert law.tick(x, model, desired_motion, wrench, wrench) in (bound, bound | STATUS_TORQUE_SATURATED)
+    held = law.Gamma.copy(), law.F.copy(), law.null_space_force.copy()
     infinite_motion = np.where(np.arange(24) == 10, np.inf, desired_motion)
-    for bad_x, bad_motion in ((np.where(np.arange(12) == 7, np.nan, x), desired_motion), (x, infinite_motion)):
-        assert law.tick(bad_x, model, bad_motion, wrench, wrench) == 2  # STATUS_NON_FINITE_HELD
+    # As the servo's _update: a non-finite state holds with bit 1 alone; a non-finite command (from
+    # the desired motion) holds with bit 1 and the model's bound bit.
+    for bad_x, bad_motion, expected in (
+        (np.where(np.arange(12) == 7, np.nan, x), desired_motion, STATUS_NON_FINITE_HELD),
+        (x, infinite_motion, STATUS_NON_FINITE_HELD | bound),
+    ):
+        assert law.tick(bad_x, model, bad_motion, wrench, wrench) == expected
         np.testing.assert_array_equal(law.Gamma, held[0])  # the last finite command, bit for bit
         np.testing.assert_array_equal(law.F, held[1])
+        np.testing.assert_array_equal(law.null_space_force, held[2])
 
 
 @needs_compiler
@@ -358,7 +396,10 @@ def test_scenario_metrics_unchanged_with_kernels(name):
         results[setting] = run_scenario(scenario)
     on, off = results["auto"], results["never"]
     assert on.built.estimator.compiled and not off.built.estimator.compiled
-    assert on.built.servo.compiled == (not on.built.servo.augmented_object)
+    servo = on.built.servo
+    # The speed guard of force directions is not compiled: such a servo keeps Drake's evaluation.
+    guarded = servo.has_force_control and math.isfinite(scenario.servo.force_speed_limit)
+    assert servo.compiled == (not servo.augmented_object and not guarded)
     np.testing.assert_allclose(on.log["q"], off.log["q"], rtol=0, atol=1e-12)
     for key, value in off.metrics.items():
         if key in ("wall_time", "real_time_factor"):
@@ -382,7 +423,10 @@ def test_compiled_estimator_model_matches_reference(models, name):
     kernel = load_kernel(plant, frames)
     stacked = OperationalFrames(plant, frames)
     context = plant.CreateDefaultContext()
-    epsilon = 1 / 500.0
+    # The estimator's own bound: M_max derived from the moving mass, rotational rows scaled by L.
+    max_effective_inertia, length = singularity_bound(plant, stacked, DynamicParameterEstimatorConfig())
+    epsilon = 1 / max_effective_inertia
+    row_scale = np.where(stacked.rotational_rows(), length, 1.0)
     positions = [x[: plant.num_positions()] for x in _random_states(plant, 10, seed=8)]
     if name == "puma_free_motion":
         # The wrist singularity (q5 = 0: joints 4 and 6 aligned): the bound of bounded_inverse acts.
@@ -397,8 +441,9 @@ def test_compiled_estimator_model_matches_reference(models, name):
             J=stacked.jacobian(context),
             g=-plant.CalcGravityGeneralizedForces(context),
             epsilon=epsilon,
+            row_scale=row_scale,
         )
-        compiled = kernel.operational_model(0.5, q, epsilon)
+        compiled = kernel.operational_model(0.5, q, epsilon, row_scale)
         assert compiled.has_null_space == reference.has_null_space
         assert compiled.bounded == reference.bounded
         bounded_seen = bounded_seen or reference.bounded
@@ -409,7 +454,8 @@ def test_compiled_estimator_model_matches_reference(models, name):
         # everything formed from it (measured: ≤ 5e-12 relative on Λ, κ(Λ⁻¹) 2e2 to 5e5 here).
         # N_T = I − Jᵀ J̄ᵀ is a difference of near-equal terms where the bound acts, so N_T g and
         # N_T A are compared at |g| and |A|.
-        sigma = np.linalg.eigvalsh(stacked.jacobian(context) @ reference.A_inv @ stacked.jacobian(context).T)
+        J_scaled = row_scale[:, None] * stacked.jacobian(context)
+        sigma = np.linalg.eigvalsh(J_scaled @ reference.A_inv @ J_scaled.T)
         kappa_A = np.linalg.cond(reference.A)
         kappa = sigma.max() / max(sigma.min(), epsilon)
         factors = {"A_inv": kappa_A, "Lambda": kappa, "Jbar": kappa, "N_T": kappa, "p": kappa}
