@@ -668,6 +668,27 @@ def _apply_override(tree: dict, override: str) -> None:
         node[last] = value
 
 
+def parse_key(key: str, *, where: str) -> list[str | int]:
+    """`a.b[2].c` -> ["a", "b", 2, "c"]; `where` names the setting in an error."""
+    parts = []
+    for part in key.strip().split("."):
+        while "[" in part:
+            head, rest = part.split("[", 1)
+            if head:
+                parts.append(head)
+            if "]" not in rest:
+                raise ValueError(f"{where}: [{rest} has no closing bracket")
+            index, part = rest.split("]", 1)
+            if not index.isdigit():
+                raise ValueError(f"{where}: index [{index}] is not a number")
+            parts.append(int(index))
+        if part:
+            parts.append(part)
+    if not parts:
+        raise ValueError(f"{where} names no key")
+    return parts
+
+
 def _resolve_relative_paths(scenario: Scenario, base: pathlib.Path) -> None:
     def resolve(file: str) -> str:
         if file and "://" not in file and not pathlib.Path(file).is_absolute():
