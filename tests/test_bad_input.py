@@ -85,6 +85,9 @@ SETTINGS = [
     (P, ["estimator.singularity_distance=-1"], "estimator.singularity_distance"),
     (P, ["estimator.characteristic_length=.nan"], "estimator.characteristic_length"),
     (P, ["servo.force_speed_limit=0"], "servo.force_speed_limit"),
+    # the compiled kernels' switches
+    (P, ["servo.compiled=maybe"], "servo.compiled"),
+    (P, ["estimator.compiled=off"], "estimator.compiled"),
     (D, ["allocator.internal_softening_weight=-1"], "allocator.internal_softening_weight"),
     (P, ["metrics.chatter_threshold=-1"], "metrics.chatter_threshold"),
     (P, ["metrics.chatter_warning=.nan"], "metrics.chatter_warning"),
