@@ -376,7 +376,7 @@ class CompiledServoLaw:
         self._model = model
 
     def tick(self, x, model, desired_motion, desired_wrench, measured_wrench, outputs=None) -> int:
-        """Γ, F, the status and the null-space force N_T (g + b − k_vn A v) for these inputs, into
+        """Γ, F, the status and the null-space force N_T (g − k_vn A v) for these inputs, into
         `outputs` = (Γ, F, status, null-space force) float64 arrays (the servo's discrete state) or
         else into `self.Gamma`, `self.F`, `self.null_space_force`; returns the status bits. With
         bit 1 (a non-finite input) set, Γ, F and the null-space force are not written: they keep

@@ -317,9 +317,10 @@ int opspace_servo_tick(const double* restrict P, const double* restrict x, const
     double NAv[NV], NTb[NV];
     matvec(N_T_A, v, NV, NV, NAv);
     matvec(N_T, b, NV, NV, NTb);
+    /* The null-space force output (the allocator's) is N_T (g − k_vn A v), as on Drake's path. */
     for (int i = 0; i < NV; ++i) {
-      null_space[i] = N_T_g[i] + NTb[i] - k_vn * NAv[i];
-      Gamma[i] += null_space[i];
+      null_space[i] = N_T_g[i] - k_vn * NAv[i];
+      Gamma[i] += null_space[i] + NTb[i];
     }
   }
   int status = 0;

@@ -267,9 +267,8 @@ def test_compiled_tick_matches_calc_control(models, case):
         status = law.tick(x, model, desired_motion, desired_wrench, measured_wrench)
         # The bits as the servo's _update composes them: the tick's, and the model's bound.
         assert status == int(saturated) | (STATUS_SINGULARITY_BOUNDED if model.bounded else 0)
-        # The null-space force state N_T (g + b − k_vn A v), with b at the state x.
-        plant.SetPositionsAndVelocities(context, x)
-        null_space = reference.CalcNullSpaceForce(model, x[plant.num_positions() :], plant.CalcBiasTerm(context))
+        # The null-space force state as Drake's path writes it (the allocator's): N_T (g − k_vn A v).
+        null_space = reference.CalcNullSpaceForce(model, x[plant.num_positions() :])
         _assert_agrees(law.null_space_force, null_space, f"{case} null-space force")
         null_space_seen += bool(np.any(null_space))
         if law._module_tick is not None:
@@ -284,7 +283,7 @@ def test_compiled_tick_matches_calc_control(models, case):
         _assert_agrees(law.Gamma, Gamma, f"{case} Gamma")
     # The random references drive the torques past the limits on some ticks and not on others.
     assert saturated_seen > 0 and unsaturated_seen > 0
-    # The redundant arm's null-space force (with N_T b) is exercised, not only zeros.
+    # The redundant arm's null-space force is exercised, not only zeros (Γ above holds N_T b too).
     assert null_space_seen > 0 or plant.num_velocities() <= law.kernel.model.num_directions
 
 
