@@ -6,6 +6,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
+from systems.compiled_kernel import COMPILED_SETTINGS, load_kernel
 from systems.operational_frames import OperationalFrameConfig, OperationalFrames
 from systems.operational_space import OperationalSpaceModel, operational_space_model
 
@@ -29,12 +30,17 @@ class DynamicParameterEstimatorConfig:
         singularity_distance: δ, dimensionless, when max_effective_inertia is 0.
         characteristic_length: L, m; 0 (default) derives it from the model as the length of the
             kinematic chain to the operational point (`OperationalFrames.chain_length`).
+        compiled: "auto": the model (A, J, g and every term of `operational_space_model`) comes
+            from the kernel compiled from the controller plant (`systems/compiled_kernel.py`) in
+            one call, when one can be had, else from Drake and numpy, logged; "never": always
+            from Drake and numpy.
     """
 
     rate: float = 100.0
     max_effective_inertia: float = 0.0
     singularity_distance: float = 0.02
     characteristic_length: float = 0.0
+    compiled: str = "auto"
 
     def validate(self) -> None:
         if not (np.isfinite(self.rate) and self.rate > 0):
@@ -49,6 +55,8 @@ class DynamicParameterEstimatorConfig:
             raise ValueError(
                 f"estimator.characteristic_length={self.characteristic_length!r} must be positive metres (0: derived)"
             )
+        if self.compiled not in COMPILED_SETTINGS:
+            raise ValueError(f"estimator.compiled={self.compiled!r} is not one of {', '.join(COMPILED_SETTINGS)}")
 
 
 def moving_mass(plant) -> float:
@@ -120,6 +128,9 @@ class DynamicParameterEstimator(LeafSystem):
         self._row_scale = np.where(self._frames.rotational_rows(), self._length, 1.0)
         self._num_positions = plant.num_positions()
         nx = plant.num_multibody_states()
+        self._kernel = None
+        if config.compiled == "auto":
+            self._kernel = load_kernel(plant, frames, setting="estimator.compiled")
         self._state_port = self.DeclareVectorInputPort(name="estimated_state", size=nx)
         initial = self._evaluate(0.0, plant.GetPositionsAndVelocities(self._plant_context))
         self._model_index = self.DeclareAbstractState(AbstractValue.Make(initial))
@@ -155,7 +166,17 @@ class DynamicParameterEstimator(LeafSystem):
     def get_operational_model_output_port(self):
         return self.get_output_port(0)
 
+    @property
+    def compiled(self) -> bool:
+        """Whether the model comes from a compiled kernel (see the config's `compiled`)."""
+        return self._kernel is not None
+
     def _evaluate(self, time: float, x: np.ndarray) -> OperationalSpaceModel:
+        q = x[: self._num_positions]
+        if self._kernel is not None:
+            model = self._kernel.operational_model(time, q, self._epsilon, self._row_scale)
+            if model is not None:
+                return model
         context = self._plant_context
         self._plant.SetPositions(context, x[: self._num_positions])
         A = self._plant.CalcMassMatrix(context)
