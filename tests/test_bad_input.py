@@ -55,7 +55,7 @@ SETTINGS = [
     (P, ["robots[0].tool={name: probe, parent_frame: nosuch, mass: 0.1}"], "robots[0].tool.parent_frame"),
     (
         P,
-        [f"robots[0].tool={{name: probe, parent_frame: tool_tip, mass: 0.1, X_PT: {{translation: [.nan, 0, 0]}}}}"],
+        ["robots[0].tool={name: probe, parent_frame: tool_tip, mass: 0.1, X_PT: {translation: [.nan, 0, 0]}}"],
         "robots[0].tool.X_PT",
     ),
     (P, ["robots[0].tool={name: probe, parent_frame: tool_tip, mass: -1}"], "robots[0].tool.mass"),
@@ -79,7 +79,7 @@ SETTINGS = [
     (P, ["robots[0].tool={name: probe, parent_frame: tool_tip, mass: 0.1, frame: tool_tip}"], "robots[0].tool.frame"),
     (
         P,
-        [f"robots[0].tool={{name: probe, parent_frame: tool_tip, mass: 0.1, X_TO: {{translation: [.nan, 0, 0]}}}}"],
+        ["robots[0].tool={name: probe, parent_frame: tool_tip, mass: 0.1, X_TO: {translation: [.nan, 0, 0]}}"],
         "robots[0].tool.X_TO",
     ),
     (P, ["estimator.singularity_distance=-1"], "estimator.singularity_distance"),
