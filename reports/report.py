@@ -2094,6 +2094,19 @@ CONTACT_LOSS_RUNS = (
 )
 
 
+def contact_loss_runs(context: ReportContext) -> list[tuple[str, dict, float]]:
+    """(label, metrics, force_speed_limit) of the contact-loss runs whose scenario the report
+    covers (the singularity and robustness sections share them through the run cache)."""
+    rows = []
+    for label, name, overrides in CONTACT_LOSS_RUNS:
+        if name not in context.scenario_names:
+            continue
+        subdir = f"{SINGULARITY_DIR}/{label.replace(' ', '_').replace(',', '')}" if overrides else None
+        run = context.run(name, overrides, subdir=subdir, label=label)
+        rows.append((label, run.metrics, run.scenario.servo.force_speed_limit))
+    return rows
+
+
 def singularity_pages(context: ReportContext, number: int) -> Iterable[Figure]:
     folder = context.out_dir / SINGULARITY_DIR
     context.say(f"singularity study: {SINGULARITY_SAMPLES} configurations per arm -> {folder}")
@@ -2128,13 +2141,7 @@ def singularity_pages(context: ReportContext, number: int) -> Iterable[Figure]:
     names = context.scenario_names
     if "puma_surface_drop" not in names:
         return
-    rows = []
-    for label, name, overrides in CONTACT_LOSS_RUNS:
-        if name not in names:
-            continue
-        subdir = f"{SINGULARITY_DIR}/{label.replace(' ', '_').replace(',', '')}" if overrides else None
-        run = context.run(name, overrides, subdir=subdir, label=label)
-        rows.append((label, run.metrics, run.scenario.servo.force_speed_limit))
+    rows = contact_loss_runs(context)
     yield table_page(
         f"{number}  Contact lost under force control",
         CONTACT_LOSS_COLUMNS,

@@ -306,7 +306,7 @@ CONTACT_LOSS_SCENARIO = "puma_surface_drop"
 def contact_loss_page(context, number: int) -> Figure:
     """The force loop when the surface is not where it expects it: the same runs as the
     singularity section's contact-loss table (shared through the report's run cache)."""
-    from reports.report import CONTACT_LOSS_RUNS, SINGULARITY_DIR
+    from reports.report import contact_loss_runs
     from reports.singularity_study import CONTACT_LOSS_COLUMNS, CONTACT_LOSS_WIDTHS, contact_loss_rows
 
     figure = new_page(
@@ -321,14 +321,7 @@ def contact_loss_page(context, number: int) -> Figure:
         "the limit set to infinity."
     )
     top = add_text_block(figure, intro)
-    rows = []
-    for label, name, overrides in CONTACT_LOSS_RUNS:
-        if name not in context.scenario_names:
-            continue
-        subdir = f"{SINGULARITY_DIR}/{label.replace(' ', '_').replace(',', '')}" if overrides else None
-        run = context.run(name, overrides, subdir=subdir, label=label)
-        rows.append((label, run.metrics, run.scenario.servo.force_speed_limit))
-    table = contact_loss_rows(rows)
+    table = contact_loss_rows(contact_loss_runs(context))
     height = 0.045 * (len(table) + 1)
     add_table(
         figure,
