@@ -4,7 +4,7 @@ The machine these run on is shared and noisy, so every timing is reported as a r
 baseline measured in the same process, interleaved with it (A B A B ...), over several repeats: the
 median ratio and its spread (min, max). Absolute timings are printed for information only.
 
-Baseline (IDC run): the scenario's own simulated plant, built by `diagrams.builder._add_models`
+Baseline (IDC run): the scenario's own simulated plant, built by `diagrams.builder.AddScenarioPlant`
 (the plant config, both robots, the object and its weld constraints, directives), simulated for
 the scenario's duration with a state and a torque logger at the scenario's logging period, under
 one C++ `InverseDynamicsController` per arm. Each runs on a single-arm controller plant
@@ -73,7 +73,7 @@ from pydrake.systems.primitives import Demultiplexer, LogVectorOutput, MatrixGai
 import diagrams.builder
 import systems.operational_space
 import systems.wrist_force_sensor
-from diagrams.builder import _add_models, build_diagram, load_inertia
+from diagrams.builder import AddScenarioPlant, build_diagram, load_inertia
 from diagrams.robot import make_controller_plant, robot_instance
 from diagrams.run import collect_log, compute_metrics
 from diagrams.scenario import load_scenario
@@ -109,7 +109,6 @@ VARIANTS = {
     "as is, kernels off (Drake's evaluation in the estimator)": (["estimator.compiled=never"], ()),
     "allocator=null (natural split)": (["allocator=null"], ()),
     "estimator 50 Hz": (["estimator.rate=50"], ()),
-    "option: allocator 500 Hz": (["allocator.rate=500"], ()),
     "option: allocator polish off": (["allocator.polish=false"], ()),
     "option: active-set fast path": ([], ("fast_path",)),
     "option: scalar 3-vector cross": ([], ("scalar_cross",)),
@@ -321,7 +320,8 @@ def build_idc_diagram(scenario, trajectories):
     Returns (diagram, plant, robots, state_logger); the state logger logs both arms' [q; v].
     """
     builder = DiagramBuilder()
-    plant, robots, _ = _add_models(builder, scenario)
+    simulated = AddScenarioPlant(builder, scenario)
+    plant, robots = simulated.plant, simulated.robots
     task = scenario.servo.tasks[0]
     kp, kd = joint_gains(task.kp, "kp"), joint_gains(task.kv, "kv")
     states, controls = [], []

@@ -47,8 +47,24 @@ def _positive(text: str) -> float:
 _positive.__name__ = "positive number"
 
 
+def _version() -> str:
+    """The installed distribution's version, with the Drake it was pinned to and runs on."""
+    from importlib import metadata
+
+    try:
+        ours = metadata.version("opspace")
+    except metadata.PackageNotFoundError:
+        ours = "(not installed)"
+    try:
+        drake = metadata.version("drake")
+    except metadata.PackageNotFoundError:
+        drake = "(not installed)"
+    return f"{ours} (drake {drake})"
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="opspace", description="Operational-space control as Drake systems.")
+    parser.add_argument("--version", action="version", version=f"opspace {_version()}")
     parser.add_argument("--traceback", action="store_true", help="show the full traceback of an error")
     parser.add_argument("--verbose", action="store_true", help="log every step (INFO), as it happens")
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -334,6 +350,10 @@ def _main(argv) -> int:
             return _sweep(args)
     except KeyboardInterrupt:
         return _interrupted()
+    except BrokenPipeError:
+        # The reader went away (`opspace list | head`): what it read is what it wanted.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except BaseException as error:
         if _received:  # an interrupt that surfaced as another error (an ImportError in pydrake's import)
             return _interrupted()

@@ -551,10 +551,21 @@ def _error_path(schema, tree, path: str = "") -> tuple[str, object, bool]:
     return path, tree, False
 
 
+# Settings that existed once and now have one place elsewhere: the refusal says where.
+MOVED_SETTINGS = {
+    "dextrous.rate": "the dextrous section runs at servo.rate",
+    "dextrous.damping": "the null-space damping of eq. (10) is servo.null_space_damping",
+    "allocator.rate": "the allocator runs at servo.rate",
+    "allocator.offset": "the builder runs the allocator half a servo period after the servo",
+}
+
+
 def _locate_error(schema, tree, error: Exception) -> str:
     """The load error, as '<dotted.path>: <what is wrong>'."""
     path, value, unknown = _error_path(schema, tree)
     if unknown:
+        if path in MOVED_SETTINGS:
+            return f"{path} is not a setting: {MOVED_SETTINGS[path]}"
         parent = path.rsplit(".", 1)[0] if "." in path else ""
         return f"{path} is not a setting" + (f" of {parent}" if parent else "") + f" ({_first_line(error)})"
     if not path:
@@ -868,5 +879,3 @@ def _validate_task(scenario: Scenario, *, num_frames: int) -> None:
             raise ValueError(f"metrics.{name}={value!r} must be >= 0")
     if scenario.metrics.force_settle_time < 0:
         raise ValueError(f"metrics.force_settle_time={scenario.metrics.force_settle_time!r} must be >= 0")
-    if scenario.allocator is not None and not scenario.allocator.rate > 0:
-        raise ValueError(f"allocator.rate={scenario.allocator.rate!r} must be a positive number of Hz")

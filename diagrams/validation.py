@@ -136,10 +136,6 @@ def estimate_work(scenario, *, num_positions: int, num_velocities: int) -> tuple
         (duration * scenario.servo.rate, "servo.rate", scenario.servo.rate),
         (duration * scenario.estimator.rate, "estimator.rate", scenario.estimator.rate),
     ]
-    if scenario.allocator is not None:
-        sources.append((duration * scenario.allocator.rate, "allocator.rate", scenario.allocator.rate))
-    if scenario.dextrous is not None:
-        sources.append((duration * scenario.dextrous.rate, "dextrous.rate", scenario.dextrous.rate))
     num_frames = max(len(scenario.operational_frames), len(scenario.object.grasps) if scenario.object else 0, 1)
     samples = duration / scenario.logging.period + 1
     num_loggers = 5 + (scenario.dextrous is not None) + 4 * (scenario.object is not None)
@@ -353,36 +349,17 @@ def check_models(scenario):
                 resolve_frame(plant, grasp.frame, grasp.robot)
             except ValueError as error:
                 raise ValueError(f"object.grasps[{k}].{error}") from None
-    _check_controller_systems(scenario, plant, body if held is not None else None)
+    _check_controller_systems(scenario, plant)
     return plant.num_positions(), plant.num_velocities()
 
 
-def _check_controller_systems(scenario, plant, object_body) -> None:
-    """Constructs the controller's systems on its model, as the builder will, for their own checks
-    of their configuration (gains, rates, joints, bounds), without the simulated plant."""
-    from diagrams.builder import load_inertia, operational_frames
-    from systems.allocator import AugmentedObjectAllocator
-    from systems.dextrous_null_space import DextrousNullSpace
-    from systems.estimator import DynamicParameterEstimator
-    from systems.servo import OperationalSpaceServo
+def _check_controller_systems(scenario, plant) -> None:
+    """Constructs the controller's systems on its model, as the builder does
+    (`diagrams.builder.controller_systems`), for their own checks of their configuration (gains,
+    rates, joints, bounds), without the simulated plant."""
+    from diagrams.builder import controller_systems
 
-    frames = operational_frames(scenario)
-    augmented = scenario.object is not None
-    DynamicParameterEstimator(plant=plant, frames=frames, config=scenario.estimator)
-    OperationalSpaceServo(
-        plant=plant,
-        frames=frames,
-        config=scenario.servo,
-        augmented_object=augmented,
-        load_inertia=load_inertia(scenario, object_body) if augmented else None,
-    )
-    if scenario.dextrous is not None:
-        DextrousNullSpace(plant=plant, config=scenario.dextrous)
-    if scenario.allocator is not None:
-        if not augmented:
-            raise ValueError("allocator needs an object: it splits the augmented object's force among its grasps")
-        config = dataclasses.replace(scenario.allocator, offset=0.5 / scenario.allocator.rate)
-        AugmentedObjectAllocator(plant=plant, frames=frames, config=config)
+    controller_systems(scenario, plant)
 
 
 @contextlib.contextmanager

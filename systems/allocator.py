@@ -23,7 +23,6 @@ class AugmentedObjectAllocatorConfig:
     """Settings of the minimum-effort force allocation.
 
     Attributes:
-        rate: update rate, Hz (the object servo's, normally); the output is held between ticks.
         joint_weights: the diagonal of W in the effort ‖Γ‖²_W, one per generalized velocity
             of the controller plant; empty: 1/τ_limit² where a joint's effort limit is finite, else 1.
         internal_setpoint: s, the internal wrenches' set-point (k values, N for squeezes, N·m for
@@ -47,19 +46,13 @@ class AugmentedObjectAllocatorConfig:
             price of softening some barely feasible requests.
         max_iter: OSQP's iteration limit for each problem (exact, softened, bands softened too).
             Near the boundary of feasibility OSQP needs up to a few thousand iterations (about
-            2 ms) to converge or to certify infeasibility. When it stops at the limit, the active set its multipliers name
-            is tried and accepted only if it satisfies the KKT conditions (see
-            `MinimumEffortQP`); a lower limit bounds the cost of a tick at the price of softening
-            more barely feasible requests.
+            2 ms) to converge or to certify infeasibility. When it stops at the limit, the active
+            set its multipliers name is tried and accepted only if it satisfies the KKT
+            conditions (see `MinimumEffortQP`); a lower limit bounds the cost of a tick at the
+            price of softening more barely feasible requests.
         polish: OSQP's polishing (an extra reduced KKT solve on the active set).
-        offset: when within its period the update runs, s. A diagram whose servo updates at
-            k/rate and whose discrete plant steps at the same instants gives the allocator half a
-            period: it then reads the servo's F⊕ of the same tick, and its torques reach the
-            plant's next step (with offset 0 they would be a period late).
     """
 
-    rate: float = 1000.0
-    offset: float = 0.0
     joint_weights: list[float] = dataclasses.field(default_factory=list)
     internal_setpoint: list[float] = dataclasses.field(default_factory=list)
     internal_bound: list[float] = dataclasses.field(default_factory=list)
@@ -158,8 +151,15 @@ class AugmentedObjectAllocator(LeafSystem):
     Args:
         plant: the controller's MultibodyPlant holding every arm (finalized).
         frames: one operational frame per effector, each at O, all with the same directions.
-        config: rate, weights, internal set-point and bounds, solver settings.
+        config: weights, internal set-point and bounds, solver settings.
         grasp_frames: optional, one per effector: the point (frame + offset) that is p_i.
+        rate: update rate, Hz: the object servo's (a scenario's `servo.rate`); the output is
+            held between ticks.
+        offset: when within its period the update runs, s. A diagram whose servo updates at
+            k/rate and whose discrete plant steps at the same instants gives the allocator half a
+            period (as `diagrams.builder` does): it then reads the servo's F⊕ of the same tick,
+            and its torques reach the plant's next step (with offset 0 they would be a period
+            late).
     """
 
     def __init__(
@@ -169,10 +169,12 @@ class AugmentedObjectAllocator(LeafSystem):
         frames: list[OperationalFrameConfig],
         config: AugmentedObjectAllocatorConfig,
         grasp_frames: list[OperationalFrameConfig] | None = None,
+        rate: float = 1000.0,
+        offset: float = 0.0,
     ):
         super().__init__()
-        if not (isinstance(config.rate, (int, float)) and math.isfinite(config.rate) and config.rate > 0):
-            raise ValueError(f"allocator.rate={config.rate!r} must be a positive number of Hz")
+        if not (isinstance(rate, (int, float)) and math.isfinite(rate) and rate > 0):
+            raise ValueError(f"AugmentedObjectAllocator rate={rate!r} must be a positive number of Hz")
         for name in ("equality_softening_weight", "internal_softening_weight"):
             weight = getattr(config, name)
             if not (isinstance(weight, (int, float)) and math.isfinite(weight) and weight > 0):
@@ -183,8 +185,8 @@ class AugmentedObjectAllocator(LeafSystem):
                 raise ValueError(f"allocator.{name}={value!r} must be a finite non-negative number")
         if config.eps_abs == 0 and config.eps_rel == 0:
             raise ValueError("allocator.eps_abs and allocator.eps_rel cannot both be 0")
-        if not (isinstance(config.offset, (int, float)) and 0 <= config.offset < 1.0 / config.rate):
-            raise ValueError(f"allocator.offset={config.offset!r} must lie in [0, 1/rate)")
+        if not (isinstance(offset, (int, float)) and 0 <= offset < 1.0 / rate):
+            raise ValueError(f"AugmentedObjectAllocator offset={offset!r} must lie in [0, 1/rate)")
         if not (isinstance(config.max_iter, int) and config.max_iter > 0):
             raise ValueError(f"allocator.max_iter={config.max_iter!r} must be a positive integer")
         self._config = dataclasses.replace(config)
@@ -308,7 +310,7 @@ class AugmentedObjectAllocator(LeafSystem):
         self.DeclareStateOutputPort("internal_wrench", internal_index)
         self.DeclareStateOutputPort("status", status_index)
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
-        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / config.rate, config.offset, self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate, offset, self._update)
 
     # Port getters, Drake style.
     def get_estimated_state_input_port(self):

@@ -20,10 +20,12 @@ PROJECTORS = ("dynamically_consistent", "pseudo_inverse")
 
 @dataclasses.dataclass
 class DextrousNullSpaceConfig:
-    """Null-space torques: mid-range attraction, joint-limit avoidance, damping.
+    """Null-space torques: mid-range attraction and joint-limit avoidance.
+
+    The dissipative torque −k_vn A v of eq. (10) is the servo's (`servo.null_space_damping`);
+    the update rate is the servo's too (the system's `rate` argument).
 
     Attributes:
-        rate: update rate, Hz (the servo's, normally).
         joints: the joints the potential of eq. (11) sums over: the micro-manipulator's (or, for
             a posture task, any joints). Empty: every joint.
         k_d: the gain k_d of eq. (11), N·m/rad² (N/m² for prismatic joints): V = k_d Σ (q_i − c_i)².
@@ -31,18 +33,15 @@ class DextrousNullSpaceConfig:
         joint_limit_gain: η of the joint-limit potential ½ η (1/ρ − 1/ρ₀)², N·m·rad (0: off); its
             push on a joint is capped at that joint's effort limit.
         joint_limit_distance: ρ₀, the distance to a limit within which that potential acts, rad.
-        damping: k_vn of the dissipative torque −k_vn A v (eq. 10), 1/s.
         projector: "dynamically_consistent" (eq. 13, I − Jᵀ J̄ᵀ) or "pseudo_inverse" (I − J⁺J,
             which ignores the dynamics; for comparison only).
     """
 
-    rate: float = 1000.0
     joints: list[str] = dataclasses.field(default_factory=list)
     k_d: float = 10.0
     center: list[float] = dataclasses.field(default_factory=list)
     joint_limit_gain: float = 0.0
     joint_limit_distance: float = 0.1
-    damping: float = 0.0
     projector: str = "dynamically_consistent"
 
 
@@ -58,7 +57,7 @@ class DextrousNullSpace(LeafSystem):
         output_ports:
         - generalized_force
 
-    Every tick it evaluates Γ₀ = −∇V_dextrous (eq. 11, 12) − ∇V_limits − k_vn A v and outputs
+    Every tick it evaluates Γ₀ = −∇V_dextrous (eq. 11, 12) − ∇V_limits and outputs
     Γ_nd = N_T Γ₀ (eq. 13), with N_T = I − Jᵀ J̄ᵀ from the estimator's model, so that the torques
     change the configuration without accelerating the effector. Its output is added to the
     servo's torque in the diagram.
@@ -66,16 +65,17 @@ class DextrousNullSpace(LeafSystem):
     Args:
         plant: the controller's model of the robot (joint names, position limits).
         config: gains, joints, projector.
+        rate: update rate, Hz: the servo's (a scenario's `servo.rate`).
     """
 
-    def __init__(self, *, plant, config: DextrousNullSpaceConfig):
+    def __init__(self, *, plant, config: DextrousNullSpaceConfig, rate: float = 1000.0):
         super().__init__()
-        for name in ("rate", "k_d", "joint_limit_gain", "joint_limit_distance", "damping"):
+        for name in ("k_d", "joint_limit_gain", "joint_limit_distance"):
             value = getattr(config, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise ValueError(f"dextrous.{name}={value!r} must be a finite non-negative number")
-        if config.rate <= 0:
-            raise ValueError(f"dextrous.rate={config.rate!r} must be positive")
+        if not (isinstance(rate, (int, float)) and math.isfinite(rate) and rate > 0):
+            raise ValueError(f"DextrousNullSpace rate={rate!r} must be a positive number of Hz")
         if config.joint_limit_gain > 0 and config.joint_limit_distance <= 0:
             raise ValueError(f"dextrous.joint_limit_distance={config.joint_limit_distance!r} must be positive")
         if config.projector not in PROJECTORS:
@@ -118,7 +118,7 @@ class DextrousNullSpace(LeafSystem):
         self._torque_index = int(index)
         self.DeclareStateOutputPort("generalized_force", index)
         self.DeclareInitializationDiscreteUpdateEvent(self._update)
-        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / config.rate, 0.0, self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / rate, 0.0, self._update)
 
     def get_estimated_state_input_port(self):
         return self._state_port
@@ -140,7 +140,7 @@ class DextrousNullSpace(LeafSystem):
     def CalcNullSpaceTorque(self, x: np.ndarray, model: OperationalSpaceModel) -> np.ndarray:
         """Γ_nd = N Γ₀ for state x and the estimator's model (pure in its arguments)."""
         config = self._config
-        q, v = x[: self._nq], x[self._nq :]
+        q = x[: self._nq]
         gradient = np.zeros(self._nq)
         q_joints = q[self._indices]
         gradient[self._indices] = mid_range_potential_gradient(q_joints, center=self._center, gain=config.k_d)
@@ -154,8 +154,6 @@ class DextrousNullSpace(LeafSystem):
             )
             gradient[self._indices] += np.clip(push, -self._push_limit, self._push_limit)
         Gamma0 = -gradient  # eq. (12)
-        if config.damping:
-            Gamma0 -= config.damping * (model.A @ v)  # eq. (10)
         if config.projector == "dynamically_consistent":
             return model.N_T @ Gamma0  # eq. (13)
         return pseudo_inverse_null_space_projector(model.J) @ Gamma0

@@ -78,7 +78,10 @@ class OperationalSpaceServoConfig:
             serve every frame).
         null_space_damping: k_vn of the dissipative null-space torque −k_vn A v (eq. 10), 1/s.
         saturate_torques: clamp Γ to the controller model's effort limits (the plant would
-            otherwise clamp silently); the `status` output reports when it happens.
+            otherwise clamp silently); the `status` output reports when it happens. In a
+            scenario it means the command the plant receives: where other torques join the
+            servo's (the dextrous section), the builder's effort-limit stage clamps the sum once
+            and the servo leaves its own share unclamped.
         compiled: "auto": the tick runs in a kernel compiled from the controller plant
             (`systems/compiled_kernel.py`) when a C compiler is present and the model's joints
             are covered (revolute, prismatic, weld), else Drake's evaluation below, logged;
@@ -101,6 +104,14 @@ class OperationalSpaceServoConfig:
     saturate_torques: bool = True
     compiled: str = "auto"
     force_speed_limit: float = 0.1
+
+    def tasks_of_frames(self, count: int) -> list[TaskGainsConfig]:
+        """The task of each of `count` task frames: one entry of `tasks` serves every frame."""
+        if len(self.tasks) == 1:
+            return self.tasks * count
+        if len(self.tasks) != count:
+            raise ValueError(f"servo.tasks has {len(self.tasks)} entries for {count} operational frames")
+        return list(self.tasks)
 
 
 def _gain_matrix(values, name: str, R_WT: np.ndarray, rows: np.ndarray) -> np.ndarray:
@@ -206,11 +217,7 @@ class OperationalSpaceServo(LeafSystem):
         # Frames with a task of their own: every frame, or the object's operational frame alone.
         task_frames = 1 if self._augmented else self._frames.num_frames
         self._task_frames = task_frames
-        tasks = list(config.tasks)
-        if len(tasks) == 1 and task_frames > 1:
-            tasks = tasks * task_frames
-        if len(tasks) != task_frames:
-            raise ValueError(f"servo.tasks has {len(tasks)} entries for {task_frames} operational frames")
+        tasks = config.tasks_of_frames(task_frames)
         m_stacked = self._frames.num_directions
         m = self._frames.slices[task_frames - 1].stop  # the directions that have references
         n = plant.num_velocities()

@@ -722,9 +722,13 @@ def test_allocator_rejects_bad_configuration(pumas, planar):
         AugmentedObjectAllocator(
             plant=planar.plant, frames=planar.frames, config=AugmentedObjectAllocatorConfig(internal_bound=[-1.0])
         )
-    with pytest.raises(ValueError, match="rate"):
+    with pytest.raises(ValueError, match="rate=0"):
         AugmentedObjectAllocator(
-            plant=planar.plant, frames=planar.frames, config=AugmentedObjectAllocatorConfig(rate=0)
+            plant=planar.plant, frames=planar.frames, config=AugmentedObjectAllocatorConfig(), rate=0
+        )
+    with pytest.raises(ValueError, match="offset=0.001"):
+        AugmentedObjectAllocator(
+            plant=planar.plant, frames=planar.frames, config=AugmentedObjectAllocatorConfig(), rate=1000.0, offset=1e-3
         )
 
 

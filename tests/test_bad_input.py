@@ -272,23 +272,19 @@ SETTINGS = [
     (P, ["sensors.wrench_noise=[-1.0, 0.0]"], "sensors.wrench_noise"),
     (P, ["sensors.bogus=1"], "sensors.bogus"),
     # dextrous null space
-    (M, ["dextrous.rate=0"], "dextrous.rate"),
-    (M, ["dextrous.rate=.nan"], "dextrous.rate"),
-    (M, ["duration=7.0", "dextrous.rate=1e7"], "dextrous.rate"),
+    (M, ["dextrous.rate=1000.0"], "dextrous.rate is not a setting: the dextrous section runs at servo.rate"),
     (M, ["dextrous.joints=[nosuch]"], "dextrous.joints"),
     (M, ["dextrous.k_d=-1"], "dextrous.k_d"),
     (M, ["dextrous.center=[1.0]"], "dextrous.center"),
     (M, ["dextrous.joint_limit_gain=-1"], "dextrous.joint_limit_gain"),
     (M, ["dextrous.joint_limit_distance=-0.1"], "dextrous.joint_limit_distance"),
-    (M, ["dextrous.damping=-1"], "dextrous.damping"),
+    (M, ["dextrous.damping=2.0"], "dextrous.damping is not a setting: the null-space damping of eq. (10) is servo"),
     (M, ["dextrous.projector=bogus"], "dextrous.projector"),
     (M, ["dextrous.kd=1"], "dextrous.kd"),
     # allocator
     (P, ["allocator={}"], "allocator"),
-    (D, ["allocator.rate=0"], "allocator.rate"),
-    (D, ["allocator.rate=-1"], "allocator.rate"),
-    (D, ["allocator.rate=.nan"], "allocator.rate"),
-    (D, ["duration=7.0", "allocator.rate=1e7"], "allocator.rate"),
+    (D, ["allocator.rate=1000.0"], "allocator.rate is not a setting: the allocator runs at servo.rate"),
+    (D, ["allocator.offset=0.0"], "allocator.offset is not a setting"),
     (D, ["allocator.joint_weights=[1.0]"], "allocator.joint_weights"),
     (D, ["allocator.internal_setpoint=[1.0]"], "allocator.internal_setpoint"),
     (D, ["allocator.internal_bound=[-1.0]"], "allocator.internal_bound"),
@@ -472,8 +468,6 @@ def test_the_table_has_every_setting_and_enough_rows(tmp_path):
                 walk(inner, f"{dotted}[0]." if typing.get_origin(kind) is list else f"{dotted}.", depth + 1)
 
     walk(Scenario, "", 0)
-    # Fields set by the program, not the user: the allocator's offset (the builder sets it).
-    missing = [m for m in missing if m not in ("allocator.offset",)]
     assert missing == [], missing
     rows = len(SETTINGS) + len(bad_files(tmp_path)) + len(bad_outputs(tmp_path)) + len(FLAGS)
     assert rows >= 150
@@ -549,7 +543,10 @@ def test_a_key_pose_far_beyond_the_run_costs_nothing(monkeypatch):
 def test_as_a_user_runs_it(tmp_path):
     """A few rows again, through the real command in its own process (what CI's shell sees)."""
     rows = [
-        (["run", "dual_puma_object", "--set", "allocator.rate=0", "--out", str(tmp_path / "b")], "allocator.rate"),
+        (
+            ["run", "dual_puma_object", "--set", "allocator.eps_abs=-1", "--out", str(tmp_path / "b")],
+            "allocator.eps_abs",
+        ),
         (["run", "puma_free_motion", "--out", "/dev/null"], "--out"),
         (["run", "puma_free_motion", "--set", f"robots[0].file={NEGATIVE_MASS}"], "robots[0].file"),
     ]

@@ -178,8 +178,36 @@ def test_a_robot_with_massless_moving_links_is_named(tmp_path, capsys):
         '<axis xyz="0 1 0"/><limit effort="10" lower="-1" upper="1" velocity="1"/></joint></robot>'
     )
     code, _, err = run_cli(
-        capsys, "run", "puma_free_motion", "--set", f"robots[0].file={model}", "--set", "robots[0].initial_positions=[]",
-        "--set", "robots[0].sensor_joint=", "--set", "operational_frames[0].frame=l2",
+        capsys,
+        "run",
+        "puma_free_motion",
+        "--set",
+        f"robots[0].file={model}",
+        "--set",
+        "robots[0].initial_positions=[]",
+        "--set",
+        "robots[0].sensor_joint=",
+        "--set",
+        "operational_frames[0].frame=l2",
     )
     assert code == cli.EXIT_BAD_INPUT
     assert "mass matrix is not positive definite" in error_lines(err)[0] and str(model) in error_lines(err)[0]
+
+
+def test_version_names_the_distribution_and_drake():
+    from importlib import metadata
+
+    result = subprocess.run([sys.executable, "-m", "diagrams.cli", "--version"], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == f"opspace {metadata.version('opspace')} (drake {metadata.version('drake')})"
+
+
+def test_a_reader_that_goes_away_ends_the_listing_quietly():
+    """`opspace list | head -0`: the pipe is closed before the listing is written (the child takes
+    a moment to start): no error line, exit 0."""
+    child = subprocess.Popen(
+        [sys.executable, "-m", "diagrams.cli", "list"], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    child.stdout.close()
+    _, err = child.communicate(timeout=120)
+    assert child.returncode == 0 and err.decode() == "", err.decode()

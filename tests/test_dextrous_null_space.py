@@ -59,9 +59,10 @@ def test_potential_gradients_match_finite_differences():
 
 def test_joint_limit_potential_pushes_away_and_is_zero_beyond_rho0():
     lower, upper = np.array([-1.0]), np.array([1.0])
-    push = lambda q: (
-        -joint_limit_potential_gradient(np.array([q]), lower=lower, upper=upper, gain=0.01, distance=0.2)[0]
-    )
+
+    def push(q):
+        return -joint_limit_potential_gradient(np.array([q]), lower=lower, upper=upper, gain=0.01, distance=0.2)[0]
+
     assert push(0.0) == 0.0 and push(0.79) == 0.0 and push(-0.79) == 0.0
     assert push(0.95) < 0 < push(-0.95)  # away from the upper and the lower limit
     assert push(0.99) < push(0.95)  # stronger closer in
@@ -75,7 +76,6 @@ def test_null_space_torque_is_the_projected_negative_gradient_and_dynamically_co
         k_d=5.0,
         joint_limit_gain=0.01,
         joint_limit_distance=0.3,
-        damping=4.0,
     )
     dut = DextrousNullSpace(plant=gen3, config=config)
     lower, upper = gen3.GetPositionLowerLimits(), gen3.GetPositionUpperLimits()
@@ -90,8 +90,9 @@ def test_null_space_torque_is_the_projected_negative_gradient_and_dynamically_co
         dut.get_operational_model_input_port().FixValue(context, model)
         context.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(context))
         torque = dut.get_generalized_force_output_port().Eval(context)
-        # Independent assembly of Γ₀ = −∇V − k_vn A v (eq. 10-12), projected by N_T (eq. 13).
-        Gamma0 = -config.damping * model.A @ x[7:]
+        # Independent assembly of Γ₀ = −∇V (eq. 11, 12), projected by N_T (eq. 13); the damping
+        # −k_vn A v of eq. (10) is the servo's.
+        Gamma0 = np.zeros(7)
         Gamma0[indices] -= 2 * config.k_d * (q[indices] - 0.5 * (lower[indices] + upper[indices]))
         Gamma0[indices] -= joint_limit_potential_gradient(
             q[indices], lower=lower[indices], upper=upper[indices], gain=0.01, distance=0.3
@@ -125,6 +126,7 @@ def test_pseudo_inverse_projector_is_not_dynamically_consistent(gen3):
         ({"joints": ["elbow"]}, r"dextrous.joints: 'elbow' is not a joint"),
         ({"k_d": -1.0}, r"dextrous.k_d=-1.0"),
         ({"projector": "kinematic"}, r"dextrous.projector='kinematic'"),
+        ({"joint_limit_gain": float("nan")}, r"dextrous.joint_limit_gain=nan"),
         ({"joints": ["Actuator2"], "center": [0.0, 1.0]}, r"dextrous.center=\[0.0, 1.0\]"),
     ],
 )

@@ -169,12 +169,12 @@ def test_effort_limits_stage_reports_the_torque_the_plant_receives():
     servo's bit 0 (it clamped its own share) is passed on where the servo's Γ is the command, not
     where the allocator's replaces it; bit 1 (a non-finite input held) passes through. With
     clamp=False the command passes as it is, bit 0 still saying it is beyond a limit."""
-    from diagrams.builder import _EffortLimits
+    from diagrams.builder import EffortLimits
 
     lower, upper = np.array([-10.0, -5.0, -np.inf]), np.array([10.0, 5.0, np.inf])
     for clamp in (True, False):
         for controller_drives in (True, False):
-            dut = _EffortLimits(lower=lower, upper=upper, clamp=clamp, controller_drives=controller_drives)
+            dut = EffortLimits(lower=lower, upper=upper, clamp=clamp, controller_drives=controller_drives)
             context = dut.CreateDefaultContext()
             servo_bit = STATUS_TORQUE_SATURATED if controller_drives else 0
             for command, controller, expected_bits in (

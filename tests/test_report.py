@@ -252,10 +252,10 @@ servo:
   tasks:
   - kp: [400.0]
     kv: [40.0]
+  null_space_damping: 20.0
 dextrous:
   joints: [micro_joint1, micro_joint2, micro_joint3]
   k_d: 0.5
-  damping: 10.0
 """
 REDUNDANCY_SAMPLES = 100  # the report uses 1000; the statistics are checked, not their values
 

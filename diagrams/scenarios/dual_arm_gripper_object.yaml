@@ -41,7 +41,7 @@ servo:
   tasks:
   - kp: [400.0]
     kv: [40.0]
-  null_space_damping: 0.0  # the dextrous section below damps the null space
+  null_space_damping: 5.0  # eq. (10): damps the whole null space
 # A posture task in the null space (eq. 13): the iiwa's redundant directions held near its initial
 # posture and away from its joint limits. The fingers (in the null space too: the grasp frame is on
 # the hand) get only the damping −k_vn A v: the joint-limit potential's distance is in radians.
@@ -51,7 +51,6 @@ dextrous:
   k_d: 20.0
   joint_limit_gain: 0.01
   joint_limit_distance: 0.3
-  damping: 5.0
 trajectories:
 - key_poses:
   - {time: 1.5, xyz: [0.60, 0.12, 0.55], rpy: [0.2, 0.0, 0.0]}

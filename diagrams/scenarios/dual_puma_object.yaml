@@ -50,6 +50,5 @@ trajectories:
 # 10 ± 5 N (compression) and the twist about the grasp line within 0 ± 1 N·m (the least effort
 # sits on the band's lower edge).
 allocator:
-  rate: 1000.0
   internal_setpoint: [10.0, 0.0]
   internal_bound: [5.0, 1.0]

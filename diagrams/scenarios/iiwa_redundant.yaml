@@ -19,15 +19,13 @@ servo:
   tasks:
   - kp: [400.0]
     kv: [40.0]
-  null_space_damping: 0.0  # the DextrousNullSpace below damps the null space
+  null_space_damping: 8.0  # eq. (10): damps the whole null space
 dextrous:
-  rate: 1000.0
   joints: []  # every joint: a posture task
   center: [0.6, 0.6, -0.6, -1.2, 0.0, 0.9, 0.0]
   k_d: 20.0
   joint_limit_gain: 0.01
   joint_limit_distance: 0.15
-  damping: 8.0
 trajectories:
 - key_poses:
   - {time: 1.5, xyz: [0.65, 0.20, 0.55], rpy: null}

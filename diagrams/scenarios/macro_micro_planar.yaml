@@ -13,13 +13,13 @@
 #
 # Dextrous section: V = k_d sum (q_i - mid_i)^2 over the three micro joints (eq. 11), k_d = 20
 # N m/rad^2, projected by N_T (eq. 13); the joint-limit potential (eta = 1e-3 N m rad, within
-# rho_0 = 0.15 rad of a limit) is a backstop that this run never engages; damping 2 1/s adds to the
-# servo's null-space damping (10 1/s). Tuning (scratch runs, damping 2): k_d = 10 lets a micro
+# rho_0 = 0.15 rad of a limit) is a backstop that this run never engages. The servo's null-space
+# damping (eq. 10) is 12 1/s: the default 10 plus 2. Tuning (scratch runs, damping 12): k_d = 10 lets a micro
 # joint come within 0.16 rad of a limit (80 % of its half range from mid-range), k_d = 20 keeps
 # 0.59 rad (40 %), k_d = 30 0.68 rad (25 %). Damping slows the macro's following: at k_d = 20 the
-# band is 34 % of the half range with damping 0, 40 % with 2, 48 % with 5; 2 is kept to damp the
+# band is 34 % of the half range with damping 10, 40 % with 12, 48 % with 15; 12 is kept to damp the
 # two fast self-motion modes (17 and 37 rad/s at the start posture) a little more (damping ratios
-# 0.30 and 0.14 from the servo's damping alone, 0.36 and 0.16 with it).
+# 0.30 and 0.14 with 10, 0.36 and 0.16 with 12).
 #
 # Measured (Drake 1.51.1), with it on: micro joints >= 0.59 rad from their limits, within 40 % of
 # the half range of mid-range, tip error <= 0.07 mm and 1.3 mrad, |tau| <= 31 % of the effort
@@ -43,17 +43,15 @@ estimator:
   rate: 100.0
 servo:
   rate: 1000.0
-  null_space_damping: 10.0
+  null_space_damping: 12.0  # eq. (10): damps the whole null space
   tasks:
   - kp: [400.0]
     kv: [40.0]
 dextrous:
-  rate: 1000.0
   joints: [micro_joint1, micro_joint2, micro_joint3]
   k_d: 20.0
   joint_limit_gain: 0.001
   joint_limit_distance: 0.15
-  damping: 2.0
 trajectories:
 - key_poses:
   - {time: 1.2, xyz: [1.80, -0.55, 0.0], rpy: [0.0, 0.0, 0.4]}

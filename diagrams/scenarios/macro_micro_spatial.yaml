@@ -14,8 +14,8 @@
 #
 # Dextrous section: V = k_d sum (q_i - mid_i)^2 over the three micro joints (eq. 11), k_d = 10
 # N m/rad^2, projected by N_T (eq. 13); the joint-limit potential (eta = 1e-3 N m rad, within
-# rho_0 = 0.15 rad of a limit) is a backstop that this run never engages; damping 2 1/s adds to the
-# servo's null-space damping (10 1/s). Tuning (scratch runs, damping 2): k_d = 5 keeps 0.37 rad
+# rho_0 = 0.15 rad of a limit) is a backstop that this run never engages. The servo's null-space
+# damping (eq. 10) is 12 1/s: the default 10 plus 2. Tuning (scratch runs, damping 12): k_d = 5 keeps 0.37 rad
 # from the limits and a band of 46 % of the half range, k_d = 10 0.46 rad and 34 %, k_d = 20
 # 0.56 rad and 20 %; 10 keeps the micro in the middle half of its ranges and 3 rho_0 from its
 # limits.
@@ -41,17 +41,15 @@ estimator:
   rate: 100.0
 servo:
   rate: 1000.0
-  null_space_damping: 10.0
+  null_space_damping: 12.0  # eq. (10): damps the whole null space
   tasks:
   - kp: [400.0]
     kv: [40.0]
 dextrous:
-  rate: 1000.0
   joints: [micro_joint1, micro_joint2, micro_joint3]
   k_d: 10.0
   joint_limit_gain: 0.001
   joint_limit_distance: 0.15
-  damping: 2.0
 trajectories:
 - key_poses:
   - {time: 1.2, xyz: [0.60, -0.10, 0.55]}

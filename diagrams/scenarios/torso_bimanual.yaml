@@ -22,7 +22,7 @@ servo:
   tasks:
   - kp: [400.0]
     kv: [40.0]
-  null_space_damping: 0.0  # the posture task below damps the null space
+  null_space_damping: 5.0  # eq. (10): damps the whole null space
 # A posture task in the null space (eq. 13 with every joint): it keeps the redundant arms near
 # their initial posture and away from their joint limits while the tool tips move.
 dextrous:
@@ -31,7 +31,6 @@ dextrous:
   k_d: 20.0
   joint_limit_gain: 0.01
   joint_limit_distance: 0.3
-  damping: 5.0
 trajectories:
 - key_poses:  # left tool tip
   - {time: 1.5, xyz: [0.55, 0.40, 1.20], rpy: null}

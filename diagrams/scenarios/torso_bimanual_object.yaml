@@ -41,9 +41,7 @@ dextrous:
   k_d: 20.0
   joint_limit_gain: 0.01
   joint_limit_distance: 0.3
-  damping: 0.0  # the servo's null_space_damping damps the null space
 allocator:
-  rate: 1000.0
   internal_setpoint: [10.0, 0.0]
   internal_bound: [5.0, 1.0]
 trajectories:

@@ -94,6 +94,5 @@ trajectories:
 # The minimum-effort split of F⊕ among the three arms (a QP, OSQP), with every joint's effort
 # limit and the squeeze between consecutive tool tips (a-b, b-c) kept within 5 ± 3 N (compression).
 allocator:
-  rate: 1000.0
   internal_setpoint: [5.0, 5.0]
   internal_bound: [3.0]
