@@ -98,23 +98,30 @@ TARGET_RATIO = 0.4
 # Tolerance of the bound checks on recomputed allocations: OSQP's (1e-6 + 1e-6 · tens of N).
 BOUND_TOLERANCE = 1e-4
 
-# Variants of ours: label -> (overrides, prototypes). The first three are asked for; the rest are
-# options that would make ours cheaper. "sensors" stands for removing every robot's sensor_joint
-# (the grasp wrist sensors, which only feed the `grasp_wrenches` log here). Prototypes, applied by
-# this benchmark without editing systems/: "fast_path" (the allocator's QP tries last tick's
-# active set first, see ActiveSetFirstQP) and "scalar_cross" (np.cross of 3-vectors, 16 µs a call,
-# replaced by scalar arithmetic in load_wrench and the wrist sensors, see scalar_cross).
+# Variants of ours: label -> (overrides, prototypes). "sensors" stands for removing every robot's
+# sensor_joint (the grasp wrist sensors, which only feed the `grasp_wrenches` log here).
+# Prototypes, applied by this benchmark without editing systems/: "fast_path" (the allocator's QP
+# tries last tick's active set first, see ActiveSetFirstQP; now in systems/ as
+# `allocator.active_set_first`) and "scalar_cross" (np.cross of 3-vectors replaced by scalar
+# arithmetic; now in systems/ too). No variant uses them any more; they stay for the offline
+# comparison (section 3) and the per-call rows.
+# BEFORE is the code before the augmented servo's kernel: its tick in Drake's evaluation, the
+# allocator's kinematics from pydrake and OSQP on every tick (the estimator compiled, as it was).
+BEFORE = ["servo.compiled=never", "allocator.compiled=never", "allocator.active_set_first=false"]
 VARIANTS = {
     "as is": ([], ()),
-    "as is, kernels off (Drake's evaluation in the estimator)": (["estimator.compiled=never"], ()),
+    "before: servo and allocator kinematics in Python, OSQP every tick": (BEFORE, ()),
+    "kernels off (Drake's evaluation and numpy everywhere), OSQP every tick": (
+        [*BEFORE, "estimator.compiled=never"],
+        (),
+    ),
     "allocator=null (natural split)": (["allocator=null"], ()),
     "estimator 50 Hz": (["estimator.rate=50"], ()),
     "option: allocator polish off": (["allocator.polish=false"], ()),
-    "option: active-set fast path": ([], ("fast_path",)),
-    "option: scalar 3-vector cross": ([], ("scalar_cross",)),
+    "option: allocator.active_set_first=false (OSQP every tick)": (["allocator.active_set_first=false"], ()),
+    "option: allocator.compiled=never (kinematics from pydrake)": (["allocator.compiled=never"], ()),
     "option: no grasp wrist sensors": (["sensors"], ()),
-    "options together: fast path, scalar cross, no grasp sensors": (["sensors"], ("fast_path", "scalar_cross")),
-    "options together + estimator 50 Hz": (["sensors", "estimator.rate=50"], ("fast_path", "scalar_cross")),
+    "options together: no grasp sensors, estimator 50 Hz": (["sensors", "estimator.rate=50"], ()),
 }
 
 

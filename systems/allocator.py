@@ -4,8 +4,10 @@ import dataclasses
 import math
 
 import numpy as np
+from pydrake.math import RollPitchYaw
 from pydrake.systems.framework import LeafSystem
 
+from systems.compiled_kernel import COMPILED_SETTINGS, load_kernel
 from systems.force_allocation import AllocationStatus, InternalWrenchMap, MinimumEffortQP, effort_weights
 from systems.joints import joint_effort_limits
 from systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
@@ -51,6 +53,16 @@ class AugmentedObjectAllocatorConfig:
             conditions (see `MinimumEffortQP`); a lower limit bounds the cost of a tick at the
             price of softening more barely feasible requests.
         polish: OSQP's polishing (an extra reduced KKT solve on the active set).
+        active_set_first: each tick first solves the hard problem on the active set that the last
+            exact tick's multipliers name (its KKT system, in closed form) and takes that answer
+            only if it satisfies the KKT conditions of the whole QP (every row within its bounds
+            to OSQP's tolerance, every multiplier of the right sign): for this strictly convex QP
+            that is its unique optimum, the answer OSQP's polished solve gives (to round-off).
+            Otherwise, and whenever the active set changes, OSQP runs as before.
+        compiled: "auto": the kinematics of each tick (J, the frames' poses and grasp points) come
+            from the kernel compiled from the controller plant (`systems/compiled_kernel.py`,
+            the servo's) when a C compiler is present, else Drake's evaluation, logged; "never":
+            always Drake's. Grasp points named by `grasp_frames` keep Drake's evaluation.
     """
 
     joint_weights: list[float] = dataclasses.field(default_factory=list)
@@ -63,6 +75,8 @@ class AugmentedObjectAllocatorConfig:
     eps_prim_inf: float = 1e-4
     max_iter: int = 4000
     polish: bool = True
+    active_set_first: bool = True
+    compiled: str = "auto"
 
 
 def chain_velocity_indices(plant, frame) -> np.ndarray:
@@ -189,6 +203,8 @@ class AugmentedObjectAllocator(LeafSystem):
             raise ValueError(f"AugmentedObjectAllocator offset={offset!r} must lie in [0, 1/rate)")
         if not (isinstance(config.max_iter, int) and config.max_iter > 0):
             raise ValueError(f"allocator.max_iter={config.max_iter!r} must be a positive integer")
+        if config.compiled not in COMPILED_SETTINGS:
+            raise ValueError(f"allocator.compiled={config.compiled!r} is not one of {', '.join(COMPILED_SETTINGS)}")
         self._config = dataclasses.replace(config)
         self._plant = plant
         self._plant_context = plant.CreateDefaultContext()
@@ -203,6 +219,14 @@ class AugmentedObjectAllocator(LeafSystem):
                     "every effector must have the same operational directions"
                 )
         self._rows = rows
+        # p_FO re-expressed in O, R_FOᵀ p_FO: the frame origin p_WF = p_WO − R_WO R_FOᵀ p_FO.
+        self._origin_offsets = np.array(
+            [
+                RollPitchYaw(np.asarray(c.rpy, dtype=float)).ToRotationMatrix().matrix().T
+                @ np.asarray(c.offset, dtype=float)
+                for c in self._frames.configs
+            ]
+        )
         m = rows.size
         n = plant.num_velocities()
         self._N, self._m, self._n, self._nq = N, m, n, plant.num_positions()
@@ -272,10 +296,14 @@ class AugmentedObjectAllocator(LeafSystem):
             eps_prim_inf=config.eps_prim_inf,
             max_iter=config.max_iter,
             polish=config.polish,
+            active_set_first=bool(config.active_set_first),
             softening_weight=config.equality_softening_weight,
             internal_softening_weight=config.internal_softening_weight,
         )
         self._qp = self.MakeQP()
+        self._kernel = None
+        if config.compiled == "auto" and grasp_frames is None:
+            self._kernel = load_kernel(plant, frames, setting="allocator.compiled")
         self._qp_lower, self._qp_upper = lower, upper
         mN = m * N
         self._mN = mN
@@ -372,8 +400,18 @@ class AugmentedObjectAllocator(LeafSystem):
             return None
         return self._internal_lower.copy(), self._internal_upper.copy()
 
+    @property
+    def compiled(self) -> bool:
+        """Whether the kinematics come from a compiled kernel (see the config's `compiled`)."""
+        return self._kernel is not None
+
     def CalcKinematics(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(J (mN × n), grasp points (N × 3), O (3), E (k × mN)) at state x, world frame."""
+        if self._kernel is not None:
+            J, R_WO, p_WO = self._kernel.frame_kinematics(x)
+            O = p_WO.mean(axis=0)
+            grasp = p_WO - (R_WO @ self._origin_offsets[:, :, None])[:, :, 0]
+            return J, grasp, O, self._internal.matrix(grasp, O)
         context = self._plant_context
         self._plant.SetPositions(context, x[: self._nq])
         J = self._frames.jacobian(context)

@@ -144,8 +144,11 @@ class CompiledKernel:
             offset += size
         self._model_flags = offset  # has_null_space, min_singular_value, bounded
         self.tick_function = library.opspace_servo_tick
-        self.tick_function.argtypes = [pointer] * 10
+        self.tick_function.argtypes = [pointer] * 12
         self.tick_function.restype = ctypes.c_int
+        self.augmented_tick_function = library.opspace_augmented_tick
+        self.augmented_tick_function.argtypes = [pointer] * 12
+        self.augmented_tick_function.restype = ctypes.c_int
         self.servo_terms_size = kernel_codegen.servo_terms_size(model)
         self.estimator_terms_size = kernel_codegen.estimator_terms_size(model)
         nv = model.num_velocities
@@ -155,6 +158,16 @@ class CompiledKernel:
         )
         self._state = np.zeros(model.num_positions + nv)
         self._estimator_out = np.empty(self.estimator_terms_size)
+        # Entries of the servo terms' output that hold each frame's R_WO, p_WO and the stacked
+        # Jacobian's kept rows (for `frame_kinematics`).
+        block = 9 + 3 + 6 * nv + 6
+        self._pose_entries = np.concatenate([block * k + np.arange(12) for k in range(len(model.frames))])
+        self._servo_jacobian_entries = np.concatenate(
+            [block * k + 12 + nv * r + np.arange(nv) for k, f in enumerate(model.frames) for r in f.rows]
+        )
+        self._terms_state = np.zeros(model.num_positions + nv)
+        self._terms_out = np.empty(self.servo_terms_size)
+        self._terms_addresses = (self._terms_state.ctypes.data, self._terms_out.ctypes.data)
         self._estimator_addresses = (self._state.ctypes.data, self._estimator_out.ctypes.data)
 
     @property
@@ -182,6 +195,17 @@ class CompiledKernel:
             )
             offset += block.size
         return frames, out[offset:]
+
+    def frame_kinematics(self, x) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(J, R_WO, p_WO) at the state x = [q; v], in one compiled call: J the stacked Jacobian of
+        the frames' kept rows (as `OperationalFrames.jacobian`), R_WO (frames × 3 × 3) and p_WO
+        (frames × 3) every frame's pose (as `OperationalFrames.poses`). New arrays."""
+        self._terms_state[:] = x
+        self._servo_terms(*self._terms_addresses)
+        out = self._terms_out
+        poses = out[self._pose_entries].reshape(-1, 12)
+        J = out[self._servo_jacobian_entries].reshape(-1, self.model.num_velocities)
+        return J, poses[:, :9].reshape(-1, 3, 3), poses[:, 9:]
 
     def operational_model(self, time: float, q, epsilon: float, row_scale=None):
         """`operational_space_model` at the positions q (with its `row_scale`, None: 1), in one
@@ -307,28 +331,42 @@ def load_kernel(plant, frames, *, setting: str = "servo.compiled") -> CompiledKe
 class CompiledServoLaw:
     """The servo's tick in compiled code: one kernel call with the gains of one servo.
 
-    The inputs are copied into one buffer whose address the kernel keeps (numpy's per-array
-    pointer lookup costs more than the copies), the estimator's model is packed once per model
-    (its arrays are immutable between estimator updates), and Γ, F and the status come back in one
-    output buffer.
+    The estimator's model is packed once per model (its arrays are immutable between estimator
+    updates). With the kernel's CPython extension module the arrays are passed as they are (the
+    buffer protocol) and Γ, F, the status, the null-space force, ∫e and an augmented object's
+    effector dynamics are written straight into the buffers given (the servo's discrete state);
+    through ctypes the inputs are copied into one buffer whose address the kernel keeps.
 
     Args:
         kernel: the model's CompiledKernel.
-        parameters: name -> array, every entry of `kernel_codegen.parameter_layout(m, n)`.
+        parameters: name -> array, every entry of `kernel_codegen.parameter_layout(m, n)`, or of
+            `augmented_parameter_layout(m, n)` (m the object's directions) when `augmented`.
         num_task_frames: frames with references (the desired-motion and wrench ports' blocks).
+        augmented: the augmented object's law (`opspace_augmented_tick`): one task frame, the
+            object's, and every operational frame with its directions.
     """
 
-    def __init__(self, kernel: CompiledKernel, parameters: dict, *, num_task_frames: int):
+    def __init__(self, kernel: CompiledKernel, parameters: dict, *, num_task_frames: int, augmented: bool = False):
         model = kernel.model
-        n, m = model.num_velocities, model.num_directions
+        n, m_stacked = model.num_velocities, model.num_directions
         self.kernel = kernel
-        self._n, self._m = n, m
+        self.augmented = bool(augmented)
         nx = model.num_positions + n
         k = num_task_frames
-        if k != len(model.frames):
-            raise ValueError(f"the kernel has {len(model.frames)} operational frames, the servo {k}")
+        if self.augmented:
+            rows = [tuple(f.rows) for f in model.frames]
+            if k != 1 or any(r != rows[0] for r in rows):
+                raise ValueError("an augmented object's kernel needs one task frame and frames of equal directions")
+            m = len(rows[0])
+            layout = kernel_codegen.augmented_parameter_layout(m, n)
+        else:
+            if k != len(model.frames):
+                raise ValueError(f"the kernel has {len(model.frames)} operational frames, the servo {k}")
+            m = m_stacked
+            layout = kernel_codegen.parameter_layout(m, n)
+        self._n, self._m = n, m
         blocks = []
-        for name, size in kernel_codegen.parameter_layout(m, n):
+        for name, size in layout:
             value = np.asarray(parameters[name], dtype=float).ravel()
             if value.size != size:
                 raise ValueError(f"kernel parameter {name} has {value.size} values, expected {size}")
@@ -338,28 +376,32 @@ class CompiledServoLaw:
         starts = np.cumsum([0] + sizes)
         self._inputs = np.zeros(int(starts[-1]))
         self._slices = [slice(int(a), int(b)) for a, b in zip(starts[:-1], starts[1:])]
-        self._model_size = sum(size for _, size in kernel_codegen.model_layout(m, n))
+        self._model_size = sum(size for _, size in kernel_codegen.model_layout(m_stacked, n))
         self._model_buffer = np.zeros(self._model_size)
-        self._outputs = np.zeros(n + m + 1 + n)
+        # Γ, F, status, null-space force, ∫e, effector dynamics.
+        sizes = [n, m, 1, n, m, m_stacked]
+        starts = np.cumsum([0] + sizes)
+        self._outputs = np.zeros(int(starts[-1]))
+        parts = [self._outputs[int(a) : int(b)] for a, b in zip(starts[:-1], starts[1:])]
+        self.Gamma, self.F, self._status, self.null_space_force, self.integral, self.effector_dynamics = parts
         self._model = None
         base = self._inputs.ctypes.data
         itemsize = self._inputs.itemsize
-        out = self._outputs.ctypes.data
         self._addresses = (
             self._parameters.ctypes.data,
             *(base + itemsize * s.start for s in self._slices),
             self._model_buffer.ctypes.data,
-            out,
-            out + itemsize * n,
-            out + itemsize * (n + m),
-            out + itemsize * (n + m + 1),
+            *(part.ctypes.data for part in parts),
         )
-        self._function = kernel.tick_function
-        self._module_tick = None if kernel.module is None else kernel.module.tick
-        self.Gamma = self._outputs[:n]
-        self.F = self._outputs[n : n + m]
-        self._status = self._outputs[n + m : n + m + 1]
-        self.null_space_force = self._outputs[n + m + 1 :]
+        if self.augmented:
+            self._function = kernel.augmented_tick_function
+            self._module_tick = None if kernel.module is None else kernel.module.augmented_tick
+        else:
+            self._function = kernel.tick_function
+            self._module_tick = None if kernel.module is None else kernel.module.tick
+        # Where the servo has no such state (no integral action, not an object): scratch.
+        self._scratch_integral = np.zeros(m)
+        self._scratch_dynamics = np.zeros(m_stacked)
 
     def _pack(self, model) -> None:
         self._model_buffer[:] = np.concatenate(
@@ -370,37 +412,49 @@ class CompiledServoLaw:
                 model.N_T_g,
                 model.N_T_A.ravel(),
                 model.N_T.ravel(),
+                model.J.ravel(),
+                model.A_inv.ravel(),
                 [1.0 if model.has_null_space else 0.0, 1.0 if model.bounded else 0.0],
             ]
         )
         self._model = model
 
     def tick(self, x, model, desired_motion, desired_wrench, measured_wrench, outputs=None) -> int:
-        """Γ, F, the status and the null-space force N_T (g − k_vn A v) for these inputs, into
-        `outputs` = (Γ, F, status, null-space force) float64 arrays (the servo's discrete state) or
-        else into `self.Gamma`, `self.F`, `self.null_space_force`; returns the status bits. With
-        bit 1 (a non-finite input) set, Γ, F and the null-space force are not written: they keep
-        their values."""
+        """Γ, F, the status, the null-space force N_T (g − k_vn A v), ∫e (read and advanced in
+        place) and an augmented object's effector dynamics for these inputs, into `outputs` = (Γ, F,
+        status, null-space force[, ∫e or None[, effector dynamics or None]]) float64 arrays (the
+        servo's discrete state) or else into `self.Gamma`, `self.F`, `self.null_space_force`,
+        `self.integral`, `self.effector_dynamics`; returns the status bits. With bit 1 (a
+        non-finite input) set, nothing but the status is written: the rest keep their values."""
         if model is not self._model:
             self._pack(model)
+        if outputs is None:
+            outputs = (self.Gamma, self.F, self._status, self.null_space_force, self.integral, self.effector_dynamics)
+        else:
+            outputs = tuple(outputs) + (None,) * (6 - len(outputs))
+            integral = self._scratch_integral if outputs[4] is None else outputs[4]
+            dynamics = self._scratch_dynamics if outputs[5] is None else outputs[5]
+            outputs = (*outputs[:4], integral, dynamics)
         if self._module_tick is not None:
-            if outputs is None:
-                outputs = (self.Gamma, self.F, self._status, self.null_space_force)
             inputs = (x, desired_motion, desired_wrench, measured_wrench)
             return self._module_tick(self._parameters, *inputs, self._model_buffer, *outputs)
-        status = self._ctypes_tick(x, desired_motion, desired_wrench, measured_wrench)
-        if outputs is not None:
+        status = self._ctypes_tick(x, desired_motion, desired_wrench, measured_wrench, outputs[4])
+        if outputs[0] is not self.Gamma:
             if not status & 2:
                 outputs[0][:] = self.Gamma
                 outputs[1][:] = self.F
                 outputs[3][:] = self.null_space_force
+                outputs[4][:] = self.integral
+                outputs[5][:] = self.effector_dynamics
             outputs[2][0] = status
         return status
 
-    def _ctypes_tick(self, x, desired_motion, desired_wrench, measured_wrench) -> int:
+    def _ctypes_tick(self, x, desired_motion, desired_wrench, measured_wrench, integral=None) -> int:
         inputs, (sx, sm, sd, ss) = self._inputs, self._slices
         inputs[sx] = x
         inputs[sm] = desired_motion
         inputs[sd] = desired_wrench
         inputs[ss] = measured_wrench
+        if integral is not None and integral is not self.integral:
+            self.integral[:] = integral
         return self._function(*self._addresses)

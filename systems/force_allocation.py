@@ -327,6 +327,8 @@ class AllocationInfo:
         polished: OSQP's polishing succeeded on the accepted problem.
         completed: OSQP stopped unconverged (max_iter) and the active-set completion of its
             iterate was accepted (verified optimal, see `active_set_solution`).
+        active_set_first: the warm start's active set gave the answer, verified optimal, and
+            OSQP did not run (`MinimumEffortQP`'s `active_set_first`).
         fallback: OSQP failed at every level; F is the closed form scaled into the limits.
         y: the multipliers of the accepted problem's constraints, OSQP's convention (P F + q + Aᵀ y
             = 0; y > 0 at an upper bound, < 0 at a lower one): the hard problem's rows [G; Jᵀ; E]
@@ -344,6 +346,7 @@ class AllocationInfo:
     softer_status: str = ""
     polished: bool = False
     completed: bool = False
+    active_set_first: bool = False
     fallback: bool = False
     y: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
     softening_weight: float = 0.0
@@ -509,6 +512,10 @@ class MinimumEffortQP:
         num_internal: k internal rows, 0 for no internal bound.
         eps_abs, eps_rel, eps_prim_inf, max_iter, polish: OSQP settings (see the allocator's
             configuration).
+        active_set_first: with a `warm_start`, first solve the hard problem on the active set its
+            multipliers name (`active_set_solution`: the KKT system in closed form, accepted only
+            if it satisfies the KKT conditions of the whole QP, which makes it the QP's unique
+            optimum); OSQP runs only when it is not (`info.active_set_first` says which answered).
         check_termination: OSQP checks convergence every this many iterations (OSQP's default is
             25; a warm-started tick here converges in 20 to 50, so 5 saves up to 20 iterations).
         softening_weight: ρ relative to max diag(P).
@@ -529,6 +536,7 @@ class MinimumEffortQP:
         eps_prim_inf: float = 1e-4,
         max_iter: int = 4000,
         polish: bool = True,
+        active_set_first: bool = False,
         check_termination: int = 5,
         softening_weight: float = 1e4,
         internal_softening_weight: float = 1e6,
@@ -656,6 +664,7 @@ class MinimumEffortQP:
             check_termination=int(check_termination),
             verbose=False,
         )
+        self._active_set_first = bool(active_set_first)
         self._hard = None
         self._soft = None
         self._softer = None
@@ -872,6 +881,20 @@ class MinimumEffortQP:
         l, u = self._fill_bounds(F_plus, internal_lower, internal_upper, Gamma_N)
         q = D * (J @ (self._two_weights * Gamma_N)) / c  # 2 J W Γ_N, scaled
         info = AllocationInfo(F_plus=F_plus, null_space_scale=alpha)
+        if self._active_set_first and warm_start is not None:
+            # Last tick's active set, solved in closed form and verified against the whole QP's
+            # KKT conditions: where it holds, it is the optimum OSQP would polish to.
+            P, A = self._dense_problem(H2, D, J, E, AllocationStatus.EXACT)
+            solution = self._complete(P, q, A, l, u, np.asarray(warm_start[1], dtype=float) / c)
+            if solution is not None and math.isfinite(solution[0].sum() + solution[1].sum()):
+                F = D * solution[0]
+                info.y = c * solution[1]
+                info.F = F
+                info.active_set_first = True
+                self._last_exact = (F.copy(), info.y.copy())
+                self._soft_fresh = self._softer_fresh = True
+                self._hard_spoiled = False
+                return F, AllocationStatus.EXACT, info
         hard = self._hard
         hard.update(
             Px=self._P.values(H2.ravel()),

@@ -11,10 +11,17 @@
   `systems.operational_space.operational_space_model` computes it (A⁻¹ through Cholesky, Λ by the
   bounded inverse of J A⁻¹ Jᵀ through a cyclic Jacobi eigen-decomposition, J̄, N_T, p, N_T g, N_T A).
 * `opspace_servo_tick(...)`: the servo law of `OperationalSpaceServo.CalcControl` (non-augmented
-  mode) on those terms, torque saturation and the non-finite checks: it reads the state, the
-  desired motion and wrenches and the estimator's model, and writes Γ, F and the status, holding
-  the last Γ and F (not writing them) when anything is non-finite. Its gains and limits come in a
-  parameter block (`servo_parameters`), so one compiled model serves any servo configuration.
+  mode) on those terms: the motion and force loops, integral action with its anti-windup, the
+  force-direction speed guard, torque saturation and the non-finite checks: it reads the state,
+  the desired motion and wrenches and the estimator's model, and writes Γ, F, the null-space force,
+  ∫e and the status, holding the last values (not writing them) when anything is non-finite.
+* `opspace_augmented_tick(...)`: the same for an augmented object (`_augmented_control`, eq. 14):
+  each effector's own dynamics a_i, F⊕ = Σ a_i + F_L with the load's Newton–Euler wrench F_L
+  (`operational_space.load_wrench`), Γ = Jᵀ a + J_1ᵀ F_L + N_T (g + b − k_vn A v).
+
+Gains and limits come in parameter blocks (`parameter_layout`, `augmented_parameter_layout`), so
+one compiled model serves any servo configuration; the C code addresses their entries (and the
+model's, `model_layout`) by generated `#define` offsets.
 
 Sizes (nq, nv, m, frames and their rows) are compile-time constants of the model, which is why the
 compiled object is cached by the model's fingerprint (`systems/compiled_kernel.py`).
@@ -48,7 +55,7 @@ _C_FUNCTIONS = {
 }
 
 # Bump when the generated code's meaning changes (part of the cache key with the sources' hash).
-CODE_VERSION = 3
+CODE_VERSION = 4
 
 
 def _literal(value: float) -> str:
@@ -139,6 +146,7 @@ def estimator_terms_size(model) -> int:
 
 
 # Parameter block of opspace_servo_tick (doubles), in this order; sizes for m directions, n velocities.
+# The C code addresses each entry by a generated `#define SP_<name>` offset.
 def parameter_layout(m: int, n: int) -> list[tuple[str, int]]:
     return [
         ("Kp", m * m),
@@ -149,6 +157,11 @@ def parameter_layout(m: int, n: int) -> list[tuple[str, int]]:
         ("damping", m * m),
         ("Omega_bar_gain", m * m),
         ("Omega_bar_Kf", m * m),
+        ("Omega_Ki", m * m),
+        ("Omega_Ki_pinv", m * m),
+        ("integral_limit", m),
+        ("guard_axes", m * m),  # up to m unit vectors (rows), the first guard_count used
+        ("guard_acceleration", m),
         ("torque_lower", n),
         ("torque_upper", n),
         ("torque_middle", n),
@@ -156,11 +169,37 @@ def parameter_layout(m: int, n: int) -> list[tuple[str, int]]:
         ("null_space_damping", 1),
         ("has_force", 1),
         ("saturate", 1),
+        ("integral_on", 1),
+        ("rate", 1),
+        ("guard_count", 1),
+    ]
+
+
+# Parameter block of opspace_augmented_tick (doubles): m the object's directions (each frame's),
+# n velocities. Addressed by `#define AP_<name>` offsets.
+def augmented_parameter_layout(m: int, n: int) -> list[tuple[str, int]]:
+    return [
+        ("Kp", m * m),
+        ("Kv", m * m),
+        ("Omega_Ki", m * m),
+        ("Omega_Ki_pinv", m * m),
+        ("integral_limit", m),
+        ("torque_lower", n),
+        ("torque_upper", n),
+        ("torque_middle", n),
+        ("torque_half_range", n),
+        ("null_space_damping", 1),
+        ("saturate", 1),
+        ("integral_on", 1),
+        ("rate", 1),
+        ("has_load", 1),
+        ("load_inertia", 36),  # M_O, 6×6 row-major, about O in the object's frame O
+        ("gravity", 3),
     ]
 
 
 def model_layout(m: int, n: int) -> list[tuple[str, int]]:
-    """The estimator's model as the tick reads it (doubles), in this order."""
+    """The estimator's model as the tick reads it (doubles), in this order (`#define MD_<name>`)."""
     return [
         ("Lambda", m * m),
         ("Jbar", n * m),
@@ -168,9 +207,20 @@ def model_layout(m: int, n: int) -> list[tuple[str, int]]:
         ("N_T_g", n),
         ("N_T_A", n * n),
         ("N_T", n * n),
+        ("J", m * n),
+        ("A_inv", n * n),
         ("has_null_space", 1),
         ("bounded", 1),
     ]
+
+
+def _offsets(prefix: str, layout) -> list[str]:
+    lines, offset = [], 0
+    for name, size in layout:
+        lines.append(f"#define {prefix}_{name} {offset}")
+        offset += size
+    lines.append(f"#define {prefix}_SIZE {offset}")
+    return lines
 
 
 _TICK = r"""
@@ -219,57 +269,94 @@ static void matvec_transposed(const double* A, const double* x, int rows, int co
   }
 }
 
+static double dot(const double* a, const double* b, int count) {
+  double s = 0.0;
+  for (int i = 0; i < count; ++i) s += a[i] * b[i];
+  return s;
+}
+
+/* OperationalSpaceServo.IntegrateError: ∫e dt after one tick (k directions), in place, with
+   anti-windup: it stops while the torques saturate, and |Ω K_i ∫e| stays within the limit. */
+static void integrate_error(int k, const double* Omega_Ki, const double* pinv, const double* limit, double rate,
+                            const double* error, int saturated, double* integral) {
+  if (saturated) return;
+  double next[MDIR], acceleration[MDIR], bounded[MDIR];
+  for (int i = 0; i < k; ++i) next[i] = integral[i] + error[i] / rate;
+  matvec(Omega_Ki, next, k, k, acceleration);
+  int clipped = 0;
+  for (int i = 0; i < k; ++i) {
+    bounded[i] = fmin(fmax(acceleration[i], -limit[i]), limit[i]);
+    clipped |= bounded[i] != acceleration[i];
+  }
+  if (clipped) matvec(pinv, bounded, k, k, next);
+  for (int i = 0; i < k; ++i) integral[i] = next[i];
+}
+
+/* Torque saturation as OperationalSpaceServo._saturated: returns 1 when Γ was clamped. */
+static int saturate_torques(const double* lower, const double* upper, const double* middle, const double* half_range,
+                            double* Gamma) {
+  int over = 0;
+  for (int i = 0; i < NV; ++i) over |= fabs(Gamma[i] - middle[i]) > half_range[i];
+  if (!over) return 0;
+  for (int i = 0; i < NV; ++i) Gamma[i] = fmin(fmax(Gamma[i], lower[i]), upper[i]);
+  return 1;
+}
+
+/* The frames' kept rows of the servo terms T: the stacked J (MDIR×NV) and J̇v. */
+static void stacked_terms(const double* T, double* J, double* Jdot_v) {
+  int row = 0;
+  for (int k = 0; k < NFRAMES; ++k) {
+    const double* Jk = T + FRAME_OFFSET[k] + 12;
+    const double* Ak = Jk + 6 * NV;
+    for (int r = 0; r < FRAME_ROWS[k]; ++r, ++row) {
+      const int s = FRAME_ROW[k][r];
+      for (int j = 0; j < NV; ++j) J[row * NV + j] = Jk[s * NV + j];
+      Jdot_v[row] = Ak[s];
+    }
+  }
+}
+
 /* Returns the status bits as OperationalSpaceServo._update composes them: 1 torque saturation,
-   2 non-finite input met (Γ, F and the null-space force not written), 4 the model's singularity
-   bound acting (not with a non-finite state, as there). */
+   2 non-finite input met (Γ, F, the null-space force and ∫e not written), 4 the model's
+   singularity bound acting (not with a non-finite state, as there), 8 contact lost (the speed
+   guard acted). `integral` (MDIR, read and written in place) is used where P has integral_on;
+   `dynamics` is not used (the augmented tick's). */
 int opspace_servo_tick(const double* restrict P, const double* restrict x, const double* restrict desired_motion,
                        const double* restrict desired_wrench, const double* restrict measured_wrench,
                        const double* restrict model, double* restrict Gamma_out, double* restrict F_out,
-                       double* restrict status_out, double* restrict null_out) {
+                       double* restrict status_out, double* restrict null_out, double* restrict integral,
+                       double* restrict dynamics) {
+  (void)dynamics;
   for (int i = 0; i < NQ + NV; ++i)
     if (!isfinite(x[i])) { status_out[0] = 2.0; return 2; }
   double T[SERVO_TERMS];
   opspace_servo_terms(x, T);
   const double* v = x + NQ;
-  const double* Kp = P;
-  const double* Kv = Kp + MDIR * MDIR;
-  const double* Omega = Kv + MDIR * MDIR;
-  const double* Omega_Kp = Omega + MDIR * MDIR;
-  const double* Omega_Kv = Omega_Kp + MDIR * MDIR;
-  const double* damping = Omega_Kv + MDIR * MDIR;
-  const double* Omega_bar_gain = damping + MDIR * MDIR;
-  const double* Omega_bar_Kf = Omega_bar_gain + MDIR * MDIR;
-  const double* lower = Omega_bar_Kf + MDIR * MDIR;
-  const double* upper = lower + NV;
-  const double* middle = upper + NV;
-  const double* half_range = middle + NV;
-  const double k_vn = half_range[NV];
-  const int has_force = half_range[NV + 1] != 0.0;
-  const int saturate = half_range[NV + 2] != 0.0;
-  const double* Lambda = model;
-  const double* Jbar = Lambda + MDIR * MDIR;
-  const double* p = Jbar + NV * MDIR;
-  const double* N_T_g = p + MDIR;
-  const double* N_T_A = N_T_g + NV;
-  const double* N_T = N_T_A + NV * NV;
-  const int has_null_space = N_T[NV * NV] != 0.0;
-  const int bounded_bit = N_T[NV * NV + 1] != 0.0 ? 4 : 0;
+  const double k_vn = P[SP_null_space_damping];
+  const int has_force = P[SP_has_force] != 0.0;
+  const int integral_on = P[SP_integral_on] != 0.0;
+  const int guard_count = (int)P[SP_guard_count];
+  const double* Lambda = model + MD_Lambda;
+  const double* Jbar = model + MD_Jbar;
+  const double* p = model + MD_p;
+  const double* N_T_g = model + MD_N_T_g;
+  const double* N_T_A = model + MD_N_T_A;
+  const double* N_T = model + MD_N_T;
+  const int has_null_space = model[MD_has_null_space] != 0.0;
+  const int bounded_bit = model[MD_bounded] != 0.0 ? 4 : 0;
 
   double J[MDIR * NV], Jdot_v[MDIR], error[MDIR], xdot_d[MDIR], xddot_d[MDIR], F_d[MDIR], F_s[MDIR];
+  stacked_terms(T, J, Jdot_v);
   int row = 0;
   for (int k = 0; k < NFRAMES; ++k) {
     const double* R = T + FRAME_OFFSET[k];
     const double* position = R + 9;
-    const double* Jk = position + 3;
-    const double* Ak = Jk + 6 * NV;
     const double* d = desired_motion + 24 * k;
     double e6[6];
     rotation_error(d, R, e6);
     for (int i = 0; i < 3; ++i) e6[3 + i] = d[9 + i] - position[i];
     for (int r = 0; r < FRAME_ROWS[k]; ++r, ++row) {
       const int s = FRAME_ROW[k][r];
-      for (int j = 0; j < NV; ++j) J[row * NV + j] = Jk[s * NV + j];
-      Jdot_v[row] = Ak[s];
       error[row] = e6[s];
       xdot_d[row] = d[12 + s];
       xddot_d[row] = d[18 + s];
@@ -282,17 +369,22 @@ int opspace_servo_tick(const double* restrict P, const double* restrict x, const
   if (has_force) {
     /* Ω F*_m + Ω̄ F*_f with F*_f = −K_vf ẋ */
     double a[MDIR], b[MDIR], c[MDIR], dd[MDIR];
-    matvec(Omega, xddot_d, MDIR, MDIR, a);
-    matvec(Omega_Kp, error, MDIR, MDIR, b);
-    matvec(Omega_Kv, xdot_d, MDIR, MDIR, c);
-    matvec(damping, xdot, MDIR, MDIR, dd);
+    matvec(P + SP_Omega, xddot_d, MDIR, MDIR, a);
+    matvec(P + SP_Omega_Kp, error, MDIR, MDIR, b);
+    matvec(P + SP_Omega_Kv, xdot_d, MDIR, MDIR, c);
+    matvec(P + SP_damping, xdot, MDIR, MDIR, dd);
     for (int i = 0; i < MDIR; ++i) F_star[i] = a[i] + b[i] + c[i] - dd[i];
   } else {
     double a[MDIR], b[MDIR];
     for (int i = 0; i < MDIR; ++i) work[i] = xdot_d[i] - xdot[i];
-    matvec(Kp, error, MDIR, MDIR, a);
-    matvec(Kv, work, MDIR, MDIR, b);
+    matvec(P + SP_Kp, error, MDIR, MDIR, a);
+    matvec(P + SP_Kv, work, MDIR, MDIR, b);
     for (int i = 0; i < MDIR; ++i) F_star[i] = xddot_d[i] + a[i] + b[i];
+  }
+  if (integral_on) { /* + Ω K_i ∫e dt */
+    double a[MDIR];
+    matvec(P + SP_Omega_Ki, integral, MDIR, MDIR, a);
+    for (int i = 0; i < MDIR; ++i) F_star[i] += a[i];
   }
   /* F = Λ̂ (F* − J̇v) + J̄ᵀ b + p̂: eq. (4) with μ̂ = J̄ᵀ b − Λ̂ J̇v */
   const double* b = T + SERVO_TERMS - NV;
@@ -301,12 +393,34 @@ int opspace_servo_tick(const double* restrict P, const double* restrict x, const
   matvec(Lambda, work, MDIR, MDIR, F);
   matvec_transposed(Jbar, b, NV, MDIR, Jbar_b);
   for (int i = 0; i < MDIR; ++i) F[i] = F[i] + Jbar_b[i] + p[i];
+  int status = 0;
   if (has_force) {
     /* Ω̄ [F_d + K_f (F_d − F_s)], eq. (6) */
-    double a[MDIR], c[MDIR];
-    matvec(Omega_bar_gain, F_d, MDIR, MDIR, a);
-    matvec(Omega_bar_Kf, F_s, MDIR, MDIR, c);
+    double a[MDIR], c[MDIR], loop[MDIR];
+    matvec(P + SP_Omega_bar_gain, F_d, MDIR, MDIR, a);
+    matvec(P + SP_Omega_bar_Kf, F_s, MDIR, MDIR, c);
     for (int i = 0; i < MDIR; ++i) F[i] += a[i] - c[i];
+    /* The speed guard of the force-controlled translations: OperationalSpaceServo._guarded. */
+    for (int i = 0; i < MDIR; ++i) loop[i] = a[i] - c[i];
+    const double* model_J = model + MD_J;
+    const double* A_inv = model + MD_A_inv;
+    for (int g = 0; g < guard_count; ++g) {
+      const double* axis = P + SP_guard_axes + g * MDIR;
+      const double acceleration = P[SP_guard_acceleration + g];
+      const double setpoint = dot(axis, F_d, MDIR), reaction = dot(axis, F_s, MDIR);
+      if (fabs(reaction) >= 0.5 * fabs(setpoint) && reaction * setpoint >= 0) continue; /* in contact */
+      const double along_loop = dot(axis, loop, MDIR);
+      const double push = along_loop - reaction;
+      double J_axis[NV], A_inv_J_axis[NV], Lambda_axis[MDIR];
+      matvec_transposed(model_J, axis, MDIR, NV, J_axis);
+      matvec_transposed(A_inv, J_axis, NV, NV, A_inv_J_axis); /* J_axisᵀ A⁻¹ as numpy's row vector */
+      if (fabs(push) * dot(A_inv_J_axis, J_axis, NV) <= acceleration) continue; /* slow enough */
+      matvec(Lambda, axis, MDIR, MDIR, Lambda_axis);
+      const double signed_acceleration = copysign(acceleration, push);
+      for (int i = 0; i < MDIR; ++i)
+        F[i] = F[i] + axis[i] * (reaction - along_loop) + Lambda_axis[i] * signed_acceleration;
+      status = 8;
+    }
   }
   matvec_transposed(J, F, MDIR, NV, Gamma); /* eq. (3) */
   double null_space[NV];
@@ -323,21 +437,20 @@ int opspace_servo_tick(const double* restrict P, const double* restrict x, const
       Gamma[i] += null_space[i] + NTb[i];
     }
   }
-  int status = 0;
-  if (saturate) {
-    int over = 0;
-    for (int i = 0; i < NV; ++i) over |= fabs(Gamma[i] - middle[i]) > half_range[i];
-    if (over) {
-      status = 1;
-      for (int i = 0; i < NV; ++i) Gamma[i] = fmin(fmax(Gamma[i], lower[i]), upper[i]);
-    }
-  }
+  int saturated = 0;
+  if (P[SP_saturate] != 0.0)
+    saturated = saturate_torques(P + SP_torque_lower, P + SP_torque_upper, P + SP_torque_middle,
+                                 P + SP_torque_half_range, Gamma);
+  status |= saturated;
   double total = 0.0;
   for (int i = 0; i < NV; ++i) total += Gamma[i];
   for (int i = 0; i < MDIR; ++i) total += F[i];
   if (!isfinite(total)) { status_out[0] = (double)(2 | bounded_bit); return 2 | bounded_bit; }
   for (int i = 0; i < NV; ++i) Gamma_out[i] = Gamma[i];
   for (int i = 0; i < MDIR; ++i) F_out[i] = F[i];
+  if (integral_on)
+    integrate_error(MDIR, P + SP_Omega_Ki, P + SP_Omega_Ki_pinv, P + SP_integral_limit, P[SP_rate], error,
+                    saturated, integral);
   double null_total = 0.0;
   for (int i = 0; i < NV; ++i) null_total += null_space[i];
   if (isfinite(null_total))
@@ -346,8 +459,160 @@ int opspace_servo_tick(const double* restrict P, const double* restrict x, const
   status_out[0] = (double)status;
   return status;
 }
-"""
 
+/* F_L = Λ_L ẍ + μ_L + p_L: systems.operational_space.load_wrench, line by line. */
+static void load_wrench(const double* M_O, const double* R, const double* omega, const double* acceleration,
+                        const double* gravity, double* F) {
+  double S[36], SM[36], M[36];
+  for (int i = 0; i < 36; ++i) S[i] = 0.0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) S[6 * i + j] = S[6 * (i + 3) + j + 3] = R[3 * i + j];
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) {
+      double s = 0.0;
+      for (int k = 0; k < 6; ++k) s += S[6 * i + k] * M_O[6 * k + j];
+      SM[6 * i + j] = s;
+    }
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) {
+      double s = 0.0;
+      for (int k = 0; k < 6; ++k) s += SM[6 * i + k] * S[6 * j + k];
+      M[6 * i + j] = s;
+    }
+  const double m = M[6 * 3 + 3];
+  /* M[:3, 3:] = m [c]× */
+  const double c[3] = {M[6 * 2 + 4] / m, M[6 * 0 + 5] / m, M[6 * 1 + 3] / m};
+  matvec(M, acceleration, 6, 6, F);
+  double I_omega[3], mg[3];
+  for (int i = 0; i < 3; ++i) I_omega[i] = M[6 * i] * omega[0] + M[6 * i + 1] * omega[1] + M[6 * i + 2] * omega[2];
+  for (int i = 0; i < 3; ++i) mg[i] = m * gravity[i];
+  const double wIw[3] = {omega[1] * I_omega[2] - omega[2] * I_omega[1], omega[2] * I_omega[0] - omega[0] * I_omega[2],
+                         omega[0] * I_omega[1] - omega[1] * I_omega[0]};
+  const double cmg[3] = {c[1] * mg[2] - c[2] * mg[1], c[2] * mg[0] - c[0] * mg[2], c[0] * mg[1] - c[1] * mg[0]};
+  const double wc[3] = {omega[1] * c[2] - omega[2] * c[1], omega[2] * c[0] - omega[0] * c[2],
+                        omega[0] * c[1] - omega[1] * c[0]};
+  const double wwc[3] = {omega[1] * wc[2] - omega[2] * wc[1], omega[2] * wc[0] - omega[0] * wc[2],
+                         omega[0] * wc[1] - omega[1] * wc[0]};
+  for (int i = 0; i < 3; ++i) F[i] += wIw[i] - cmg[i]; /* μ_L, p_L */
+  for (int i = 0; i < 3; ++i) F[3 + i] += m * wwc[i] - mg[i];
+}
+
+/* The augmented object's tick: OperationalSpaceServo._control and _augmented_control, eq. (14),
+   for NFRAMES effectors whose frames all have the object's MTASK directions (the servo checks
+   that). Writes Γ, F⊕ (MTASK), the effectors' own dynamics a (MDIR), the null-space force and ∫e
+   (MTASK, in place, where P has integral_on); the status bits as opspace_servo_tick's. The
+   desired and measured wrenches are not used (an augmented object has no force control). */
+int opspace_augmented_tick(const double* restrict P, const double* restrict x, const double* restrict desired_motion,
+                           const double* restrict desired_wrench, const double* restrict measured_wrench,
+                           const double* restrict model, double* restrict Gamma_out, double* restrict F_out,
+                           double* restrict status_out, double* restrict null_out, double* restrict integral,
+                           double* restrict dynamics) {
+  (void)desired_wrench;
+  (void)measured_wrench;
+  if (!AUGMENTED_FRAMES) { status_out[0] = 2.0; return 2; }
+  for (int i = 0; i < NQ + NV; ++i)
+    if (!isfinite(x[i])) { status_out[0] = 2.0; return 2; }
+  double T[SERVO_TERMS];
+  opspace_servo_terms(x, T);
+  const double* v = x + NQ;
+  const double k_vn = P[AP_null_space_damping];
+  const int integral_on = P[AP_integral_on] != 0.0;
+  const double* Lambda = model + MD_Lambda;
+  const double* Jbar = model + MD_Jbar;
+  const double* p = model + MD_p;
+  const double* N_T_g = model + MD_N_T_g;
+  const double* N_T_A = model + MD_N_T_A;
+  const double* N_T = model + MD_N_T;
+  const int has_null_space = model[MD_has_null_space] != 0.0;
+  const int bounded_bit = model[MD_bounded] != 0.0 ? 4 : 0;
+
+  double J[MDIR * NV], Jdot_v[MDIR];
+  stacked_terms(T, J, Jdot_v);
+  /* The object's error and reference: frame 0 (the object's point O through the first grasp). */
+  const double* R_WO = T + FRAME_OFFSET[0];
+  const double* p_WO = R_WO + 9;
+  const double* J_WO = p_WO + 3;
+  double e6[6], error[MTASK], xdot_d[MTASK], xddot_d[MTASK], xdot[MTASK], F_star[MTASK], work[MTASK];
+  rotation_error(desired_motion, R_WO, e6);
+  for (int i = 0; i < 3; ++i) e6[3 + i] = desired_motion[9 + i] - p_WO[i];
+  for (int r = 0; r < MTASK; ++r) {
+    const int s = FRAME_ROW[0][r];
+    error[r] = e6[s];
+    xdot_d[r] = desired_motion[12 + s];
+    xddot_d[r] = desired_motion[18 + s];
+  }
+  matvec(J, v, MTASK, NV, xdot); /* the object's velocity, through the first grasp */
+  {
+    double a[MTASK], b[MTASK];
+    for (int i = 0; i < MTASK; ++i) work[i] = xdot_d[i] - xdot[i];
+    matvec(P + AP_Kp, error, MTASK, MTASK, a);
+    matvec(P + AP_Kv, work, MTASK, MTASK, b);
+    for (int i = 0; i < MTASK; ++i) F_star[i] = xddot_d[i] + a[i] + b[i];
+  }
+  if (integral_on) { /* + Ω K_i ∫e dt */
+    double a[MTASK];
+    matvec(P + AP_Omega_Ki, integral, MTASK, MTASK, a);
+    for (int i = 0; i < MTASK; ++i) F_star[i] += a[i];
+  }
+  /* a = Λ̂ (F* ⊗ 1_N − J̇v) + J̄ᵀ b + p̂: each effector's own dynamics a_i; F⊕ = Σ_i a_i (+ F_L) */
+  const double* b = T + SERVO_TERMS - NV;
+  double tiled[MDIR], a[MDIR], Jbar_b[MDIR], F_plus[MTASK], Gamma[NV];
+  for (int i = 0; i < MDIR; ++i) tiled[i] = F_star[i % MTASK] - Jdot_v[i];
+  matvec(Lambda, tiled, MDIR, MDIR, a);
+  matvec_transposed(Jbar, b, NV, MDIR, Jbar_b);
+  for (int i = 0; i < MDIR; ++i) a[i] = a[i] + Jbar_b[i] + p[i];
+  for (int r = 0; r < MTASK; ++r) {
+    double s = 0.0;
+    for (int k = 0; k < NFRAMES; ++k) s += a[k * MTASK + r];
+    F_plus[r] = s;
+  }
+  matvec_transposed(J, a, MDIR, NV, Gamma);
+  if (P[AP_has_load] != 0.0) {
+    /* The load F_L = Λ_L F* + μ_L + p_L (eq. 14), through the first effector. */
+    double omega[3], star[6] = {0.0, 0.0, 0.0, 0.0, 0.0, 0.0}, F_load6[6], F_load[MTASK], G_load[NV];
+    matvec(J_WO, v, 3, NV, omega);
+    for (int r = 0; r < MTASK; ++r) star[FRAME_ROW[0][r]] = F_star[r];
+    load_wrench(P + AP_load_inertia, R_WO, omega, star, P + AP_gravity, F_load6);
+    for (int r = 0; r < MTASK; ++r) F_load[r] = F_load6[FRAME_ROW[0][r]];
+    for (int r = 0; r < MTASK; ++r) F_plus[r] += F_load[r];
+    matvec_transposed(J, F_load, MTASK, NV, G_load);
+    for (int i = 0; i < NV; ++i) Gamma[i] += G_load[i];
+  }
+  double null_space[NV];
+  for (int i = 0; i < NV; ++i) null_space[i] = 0.0;
+  if (has_null_space) {
+    /* N_T (g + b − k_vn A v), eq. (9), (10), as in opspace_servo_tick */
+    double NAv[NV], NTb[NV];
+    matvec(N_T_A, v, NV, NV, NAv);
+    matvec(N_T, b, NV, NV, NTb);
+    for (int i = 0; i < NV; ++i) {
+      null_space[i] = N_T_g[i] - k_vn * NAv[i];
+      Gamma[i] += null_space[i] + NTb[i];
+    }
+  }
+  int saturated = 0;
+  if (P[AP_saturate] != 0.0)
+    saturated = saturate_torques(P + AP_torque_lower, P + AP_torque_upper, P + AP_torque_middle,
+                                 P + AP_torque_half_range, Gamma);
+  double total = 0.0;
+  for (int i = 0; i < NV; ++i) total += Gamma[i];
+  for (int i = 0; i < MTASK; ++i) total += F_plus[i];
+  if (!isfinite(total)) { status_out[0] = (double)(2 | bounded_bit); return 2 | bounded_bit; }
+  for (int i = 0; i < NV; ++i) Gamma_out[i] = Gamma[i];
+  for (int i = 0; i < MTASK; ++i) F_out[i] = F_plus[i];
+  for (int i = 0; i < MDIR; ++i) dynamics[i] = a[i];
+  if (integral_on)
+    integrate_error(MTASK, P + AP_Omega_Ki, P + AP_Omega_Ki_pinv, P + AP_integral_limit, P[AP_rate], error,
+                    saturated, integral);
+  double null_total = 0.0;
+  for (int i = 0; i < NV; ++i) null_total += null_space[i];
+  if (isfinite(null_total))
+    for (int i = 0; i < NV; ++i) null_out[i] = null_space[i];
+  const int status = saturated | bounded_bit;
+  status_out[0] = (double)status;
+  return status;
+}
+"""
 
 _ESTIMATOR = r"""
 /* ---- the estimator's low-rate model: systems.operational_space.operational_space_model ---- */
@@ -546,29 +811,49 @@ static int opspace_buffer(PyObject* object, Py_buffer* view, int writable, Py_ss
   return 1;
 }
 
-static PyObject* opspace_py_tick(PyObject* self, PyObject* const* args, Py_ssize_t nargs) {
-  (void)self;
-  static const Py_ssize_t counts[10] = {PARAMETER_SIZE, NQ + NV, 24 * NFRAMES, 6 * NFRAMES, 6 * NFRAMES,
-                                        MODEL_SIZE, NV, MDIR, 1, NV};
-  if (nargs != 10) {
-    PyErr_SetString(PyExc_TypeError, "tick(parameters, x, desired_motion, desired_wrench, measured_wrench, "
-                                     "model, Gamma, F, status, null_space_force) takes 10 arrays");
+typedef int (*opspace_tick_function)(const double*, const double*, const double*, const double*, const double*,
+                                     const double*, double*, double*, double*, double*, double*, double*);
+
+/* The 12 arrays of a tick function, checked against their sizes (writable from the 7th on). */
+static PyObject* opspace_call(opspace_tick_function function, const Py_ssize_t* counts, PyObject* const* args,
+                              Py_ssize_t nargs, const char* usage) {
+  if (nargs != 12) {
+    PyErr_SetString(PyExc_TypeError, usage);
     return NULL;
   }
-  Py_buffer views[10];
-  for (int i = 0; i < 10; ++i)
+  Py_buffer views[12];
+  for (int i = 0; i < 12; ++i)
     if (!opspace_buffer(args[i], &views[i], i >= 6, counts[i])) {
       for (int j = 0; j < i; ++j) PyBuffer_Release(&views[j]);
       return NULL;
     }
-  const int status = opspace_servo_tick(views[0].buf, views[1].buf, views[2].buf, views[3].buf, views[4].buf,
-                                        views[5].buf, views[6].buf, views[7].buf, views[8].buf, views[9].buf);
-  for (int i = 0; i < 10; ++i) PyBuffer_Release(&views[i]);
+  const int status = function(views[0].buf, views[1].buf, views[2].buf, views[3].buf, views[4].buf, views[5].buf,
+                              views[6].buf, views[7].buf, views[8].buf, views[9].buf, views[10].buf, views[11].buf);
+  for (int i = 0; i < 12; ++i) PyBuffer_Release(&views[i]);
   return PyLong_FromLong(status);
+}
+
+static PyObject* opspace_py_tick(PyObject* self, PyObject* const* args, Py_ssize_t nargs) {
+  (void)self;
+  static const Py_ssize_t counts[12] = {SP_SIZE, NQ + NV, 24 * NFRAMES, 6 * NFRAMES, 6 * NFRAMES, MD_SIZE,
+                                        NV, MDIR, 1, NV, MDIR, MDIR};
+  return opspace_call(opspace_servo_tick, counts, args, nargs,
+                      "tick(parameters, x, desired_motion, desired_wrench, measured_wrench, model, Gamma, F, "
+                      "status, null_space_force, integral, effector_dynamics) takes 12 arrays");
+}
+
+static PyObject* opspace_py_augmented_tick(PyObject* self, PyObject* const* args, Py_ssize_t nargs) {
+  (void)self;
+  static const Py_ssize_t counts[12] = {AP_SIZE, NQ + NV, 24, 6, 6, MD_SIZE, NV, MTASK, 1, NV, MTASK, MDIR};
+  return opspace_call(opspace_augmented_tick, counts, args, nargs,
+                      "augmented_tick(parameters, x, desired_motion, desired_wrench, measured_wrench, model, "
+                      "Gamma, F, status, null_space_force, integral, effector_dynamics) takes 12 arrays");
 }
 
 static PyMethodDef opspace_methods[] = {
     {"tick", (PyCFunction)(void (*)(void))opspace_py_tick, METH_FASTCALL, "the servo tick (opspace_servo_tick)"},
+    {"augmented_tick", (PyCFunction)(void (*)(void))opspace_py_augmented_tick, METH_FASTCALL,
+     "the augmented object's servo tick (opspace_augmented_tick)"},
     {NULL, NULL, 0, NULL}};
 static struct PyModuleDef opspace_module = {PyModuleDef_HEAD_INIT, OPSPACE_MODULE_NAME, NULL, -1, opspace_methods,
                                             NULL, NULL, NULL, NULL};
@@ -597,6 +882,7 @@ def kernel_source(dynamics, module_name: str = "opspace_kernel") -> str:
     estimator_outputs = [dynamics.A, dynamics.g] + [frame["J"] for frame in dynamics.frames]
     rows = [list(f.rows) for f in model.frames]
     width = max(len(r) for r in rows)
+    augmented = all(r == rows[0] for r in rows)  # every frame with the same directions: an object's
     row_table = ", ".join("{" + ", ".join(str(r) for r in (rs + [0] * (width - len(rs)))) + "}" for rs in rows)
     header = [
         f"/* Generated by opspace (code version {CODE_VERSION}) from the MultibodyPlant's tree, fingerprint",
@@ -613,8 +899,11 @@ def kernel_source(dynamics, module_name: str = "opspace_kernel") -> str:
         "#define OPSPACE_PI 3.14159265358979323846",
         f"#define NFRAMES {len(model.frames)}",
         f"#define SERVO_TERMS {servo_terms_size(model)}",
-        f"#define PARAMETER_SIZE {sum(size for _, size in parameter_layout(model.num_directions, nv))}",
-        f"#define MODEL_SIZE {sum(size for _, size in model_layout(model.num_directions, nv))}",
+        f"#define MTASK {len(rows[0])}",
+        f"#define AUGMENTED_FRAMES {int(augmented)}",
+        *_offsets("SP", parameter_layout(model.num_directions, nv)),
+        *_offsets("AP", augmented_parameter_layout(len(rows[0]), nv)),
+        *_offsets("MD", model_layout(model.num_directions, nv)),
         f'#define OPSPACE_MODULE_NAME "{module_name}"',
         f"#define OPSPACE_MODULE_INIT PyInit_{module_name}",
         f"static const int FRAME_OFFSET[NFRAMES] = {{{', '.join(str(o) for o in offsets)}}};",

@@ -85,9 +85,9 @@ class OperationalSpaceServoConfig:
         compiled: "auto": the tick runs in a kernel compiled from the controller plant
             (`systems/compiled_kernel.py`) when a C compiler is present and the model's joints
             are covered (revolute, prismatic, weld), else Drake's evaluation below, logged;
-            "never": always Drake's evaluation (not "off", which YAML reads as false). A servo
-            with integral action (ki), for an augmented object, or with force directions and a
-            finite `force_speed_limit` (the guard is not compiled) always uses Drake's.
+            "never": always Drake's evaluation (not "off", which YAML reads as false). The
+            kernel holds the whole law: force control and its speed guard, integral action, and
+            an augmented object's (eq. 14, the load included).
         force_speed_limit: v_max, the guard of the translational force-controlled directions, m/s.
             Along each such task-frame axis e, where contact is lost (the measured force is less
             than half the set-point) and the net force of the force loop beyond the surface's
@@ -335,15 +335,43 @@ class OperationalSpaceServo(LeafSystem):
 
     # ---- compiled tick (systems/compiled_kernel.py): the same law as CalcControl, in C --------
     def _make_compiled_law(self, plant, frames):
-        if self._config.compiled == "never" or self._augmented or self._integral_on:
-            return None
-        if self._has_force and len(self._guard_axes):
-            # The force-direction speed guard (`force_speed_limit`) is not in the compiled law.
-            LOG.info("servo.compiled: force directions with a finite force_speed_limit; Drake's evaluation runs")
+        if self._config.compiled == "never":
             return None
         kernel = load_kernel(plant, frames)
         if kernel is None:
             return None
+        m = self._m
+        integral = {
+            "Omega_Ki": self._Omega_Ki,
+            "Omega_Ki_pinv": self._Omega_Ki_pinv if self._integral_on else np.zeros((m, m)),
+            "integral_limit": self._integral_limit,
+            "integral_on": float(self._integral_on),
+            "rate": self._config.rate,
+        }
+        limits = {
+            "torque_lower": self._torque_lower,
+            "torque_upper": self._torque_upper,
+            "torque_middle": self._torque_middle,
+            "torque_half_range": self._torque_half_range,
+            "null_space_damping": self._config.null_space_damping,
+            "saturate": float(self._saturate),
+        }
+        if self._augmented:
+            parameters = {
+                "Kp": self._Kp,
+                "Kv": self._Kv,
+                **integral,
+                **limits,
+                "has_load": float(self._load is not None),
+                "load_inertia": np.zeros((6, 6)) if self._load is None else self._load,
+                "gravity": self._gravity,
+            }
+            return CompiledServoLaw(kernel, parameters, num_task_frames=1, augmented=True)
+        count = len(self._guard_axes)
+        guard_axes = np.zeros((m, m))
+        guard_axes[:count] = np.reshape(self._guard_axes, (count, m))
+        guard_acceleration = np.zeros(m)
+        guard_acceleration[:count] = self._guard_acceleration
         parameters = {
             "Kp": self._Kp,
             "Kv": self._Kv,
@@ -353,13 +381,12 @@ class OperationalSpaceServo(LeafSystem):
             "damping": self._damping,
             "Omega_bar_gain": self._Omega_bar_gain,
             "Omega_bar_Kf": self._Omega_bar_Kf,
-            "torque_lower": self._torque_lower,
-            "torque_upper": self._torque_upper,
-            "torque_middle": self._torque_middle,
-            "torque_half_range": self._torque_half_range,
-            "null_space_damping": self._config.null_space_damping,
+            **integral,
+            "guard_axes": guard_axes,
+            "guard_acceleration": guard_acceleration,
+            "guard_count": float(count),
             "has_force": float(self._has_force),
-            "saturate": float(self._saturate),
+            **limits,
         }
         return CompiledServoLaw(kernel, parameters, num_task_frames=self._task_frames)
 
@@ -375,18 +402,23 @@ class OperationalSpaceServo(LeafSystem):
             measured_wrench = self._measured_wrench_port.Eval(context)
         else:
             desired_wrench = measured_wrench = self._zero_wrench
+        outputs = [
+            discrete_state.get_mutable_value(self._torque_index),
+            discrete_state.get_mutable_value(self._force_index),
+            discrete_state.get_mutable_value(self._status_index),
+            discrete_state.get_mutable_value(self._null_space_index),
+        ]
+        if self._integral_on or self._augmented:
+            # ∫e: the discrete update's buffer starts as the context's value, advanced in place.
+            outputs.append(discrete_state.get_mutable_value(self._integral_index) if self._integral_on else None)
+            outputs.append(discrete_state.get_mutable_value(self._dynamics_index) if self._augmented else None)
         law.tick(
             self._state_port.Eval(context),
             self._model_port.Eval(context),
             self._desired_motion_port.Eval(context),
             desired_wrench,
             measured_wrench,
-            outputs=(
-                discrete_state.get_mutable_value(self._torque_index),
-                discrete_state.get_mutable_value(self._force_index),
-                discrete_state.get_mutable_value(self._status_index),
-                discrete_state.get_mutable_value(self._null_space_index),
-            ),
+            outputs=outputs,
         )
 
     # ---- end of the compiled tick ----------------------------------------------------------------

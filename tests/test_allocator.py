@@ -469,6 +469,52 @@ def test_qp_with_an_active_internal_bound_holds_it_and_satisfies_kkt(pumas):
         assert active[-2:].all()
 
 
+def test_active_set_first_gives_osqps_answer_and_yields_when_the_active_set_changes(pumas):
+    """Consecutive ticks along a path, as in a control loop, with torque limits at 10 % and the
+    squeeze and twist bounded: the closed-form solve on the last tick's active set, verified
+    against the KKT conditions, answers where the active set stays, and OSQP where it changes."""
+    rig = pumas
+    scale = 0.1
+    setpoint, delta = np.array([10.0, 0.0]), np.array([5.0, 1.0])
+    fast = rig.qp(scale=scale, num_internal=2, active_set_first=True)
+    plain = rig.qp(scale=scale, num_internal=2)
+    lower, upper = scale * rig.lower, scale * rig.upper
+    base = requests(rig, 1, seed=8)[0]
+    rng = np.random.default_rng(8)
+    phases = rng.uniform(0, 2 * np.pi, rig.q0.size)
+    warm = warm_plain = None
+    hits = osqp_ticks = active_torque_ticks = 0
+    for t in range(80):
+        q = rig.q0 + 0.02 * np.sin(0.05 * t + phases)
+        J = rig.jacobian(q)
+        grasp, O = rig.geometry(q)
+        E, _ = internal_wrench_matrix(grasp, O, rig.rows)
+        # From well within the limits to 20 % beyond them (the closed form's worst joint) and back.
+        excess = 0.6 + 0.6 * np.sin(np.pi * t / 40) ** 2
+        F_plus = base * excess / (torque_violation(J, minimum_effort_wrenches(J, rig.weights, base), lower, upper) + 1)
+        bands = dict(E=E, internal_lower=setpoint - delta, internal_upper=setpoint + delta)
+        F_ref, status_ref, info_ref = plain.solve(J=J, F_plus=F_plus, warm_start=warm_plain, **bands)
+        F, status, info = fast.solve(J=J, F_plus=F_plus, warm_start=warm, **bands)
+        if info.active_set_first:
+            hits += 1
+            assert status == AllocationStatus.EXACT and info.iterations == 0
+        else:
+            osqp_ticks += 1
+        if status_ref == AllocationStatus.EXACT and info_ref.polished:
+            # The same KKT system solved two ways (OSQP's polish, an LU here): agreement to rounding,
+            # as the closed form and the polished QP agree elsewhere in these tests.
+            assert status == AllocationStatus.EXACT
+            np.testing.assert_allclose(F, F_ref, rtol=0, atol=1e-9 * np.abs(F_ref).max())
+            torque_multipliers = np.abs(info.y[rig.m : rig.m + fast.torque_rows.size])
+            active_torque_ticks += bool(torque_multipliers.max() > 1e-6 * np.abs(info.y).max())
+        if status == AllocationStatus.EXACT:
+            warm = (F, info.y)
+        if status_ref == AllocationStatus.EXACT:
+            warm_plain = (F_ref, info_ref.y)
+    # Both kinds of tick happened, and ticks with active torque limits among the compared ones.
+    assert hits >= 40 and osqp_ticks >= 2 and active_torque_ticks >= 10
+
+
 @pytest.mark.parametrize("rig_name", ["pumas", "planar"])
 def test_qp_effort_is_at_most_the_equal_split_and_any_random_feasible_split(rig_name, request):
     rig = request.getfixturevalue(rig_name)
@@ -1119,3 +1165,24 @@ def test_allocator_never_holds_a_stale_command_beyond_reach(pumas):
         np.testing.assert_allclose(Gamma, J.T @ F, atol=osqp_tolerance(F_plus, Gamma))
     assert STATUS_INTERNAL_SOFTENED in statuses and STATUS_SOFTENED in statuses
     assert statuses[0] == statuses[-1] == STATUS_EXACT
+
+
+@pytest.mark.slow  # two 0.3 s runs of dual_puma_object, their diagrams built: a few seconds each
+def test_active_set_first_leaves_the_scenario_run_unchanged():
+    # The allocator's first try on last tick's active set gives the QP's optimum (verified by its
+    # KKT conditions), as OSQP's polished solve does: the whole closed loop, with the squeeze on its
+    # band, is the same run either way.
+    from diagrams.run import run_scenario
+    from diagrams.scenario import load_scenario
+
+    logs = {}
+    for setting in ("true", "false"):
+        scenario = load_scenario("dual_puma_object", ["duration=0.3", f"allocator.active_set_first={setting}"])
+        logs[setting] = run_scenario(scenario).log
+    fast, osqp_only = logs["true"], logs["false"]
+    # Measured: |Δτ| ≤ 5.2e-13 N·m (torques up to 35 N·m): the two solutions' round-off, 1e-15
+    # relative, carried through 300 ticks. 1e-9 N·m leaves a factor of 2000 and would still catch
+    # a split that is only within OSQP's tolerance (1e-6 relative, 3.5e-5 N·m here).
+    np.testing.assert_allclose(fast["tau"], osqp_only["tau"], rtol=0, atol=1e-9)
+    np.testing.assert_allclose(fast["q"], osqp_only["q"], rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(fast["allocation_status"], osqp_only["allocation_status"])

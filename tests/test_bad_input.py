@@ -88,6 +88,7 @@ SETTINGS = [
     # the compiled kernels' switches
     (P, ["servo.compiled=maybe"], "servo.compiled"),
     (P, ["estimator.compiled=off"], "estimator.compiled"),
+    (D, ["allocator.compiled=sometimes"], "allocator.compiled"),
     (D, ["allocator.internal_softening_weight=-1"], "allocator.internal_softening_weight"),
     (P, ["metrics.chatter_threshold=-1"], "metrics.chatter_threshold"),
     (P, ["metrics.chatter_warning=.nan"], "metrics.chatter_warning"),

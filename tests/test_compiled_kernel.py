@@ -38,6 +38,7 @@ from systems.recursive_dynamics import (
     outward,
 )
 from systems.servo import (
+    STATUS_CONTACT_LOST,
     STATUS_NON_FINITE_HELD,
     STATUS_SINGULARITY_BOUNDED,
     STATUS_TORQUE_SATURATED,
@@ -218,7 +219,24 @@ CASES = {
             force_speed_limit=math.inf,
         ),
     ),
+    "puma force guarded": (  # the force-direction speed guard (force_speed_limit) acting on some ticks
+        "puma_surface_force",
+        OperationalSpaceServoConfig(
+            tasks=[TaskGainsConfig(force_directions=["vz", "wx"], task_frame_rpy=[0.1, 0.2, 0.3])],
+            force_speed_limit=0.1,
+        ),
+    ),
+    "puma integral": (  # integral action, its limit reached on some ticks
+        "puma_free_motion",
+        OperationalSpaceServoConfig(tasks=[TaskGainsConfig(ki=[5.0, 5.0, 5.0, 20.0, 20.0, 0.0], integral_limit=[0.5])]),
+    ),
     "iiwa null space": ("iiwa_redundant", OperationalSpaceServoConfig(null_space_damping=7.0)),
+    "iiwa integral force": (  # integral action in the motion directions beside a force direction
+        "iiwa_redundant",
+        OperationalSpaceServoConfig(
+            tasks=[TaskGainsConfig(ki=[8.0], integral_limit=[1.0], force_directions=["vx"])], force_speed_limit=0.2
+        ),
+    ),
     "tree two frames": ("tree_five_link", OperationalSpaceServoConfig()),
     "test robot": (
         "test_robot",
@@ -238,7 +256,8 @@ def test_compiled_tick_matches_calc_control(models, case):
     k = compiled.task_frame_count
     estimator_frames = OperationalFrames(plant, frames)
     context = plant.CreateDefaultContext()
-    saturated_seen = unsaturated_seen = null_space_seen = 0
+    saturated_seen = unsaturated_seen = null_space_seen = guard_seen = clipped_seen = 0
+    m = compiled.operational_frames.num_directions
     for i, x in enumerate(_random_states(plant, 30, seed=4)):
         # The estimator's model at a nearby configuration (it is held between updates).
         plant.SetPositions(context, x[: plant.num_positions()] + rng.normal(scale=0.01, size=plant.num_positions()))
@@ -257,24 +276,38 @@ def test_compiled_tick_matches_calc_control(models, case):
             for j in range(k):
                 R_WO, p_WO = estimator_frames.pose(context, j)
                 desired_motion[24 * j : 24 * j + 24] = np.concatenate([R_WO.ravel(), p_WO, np.zeros(12)])
-        Gamma, F, saturated, _ = reference.CalcControl(
+        if i % 3 == 0:
+            measured_wrench = desired_wrench * rng.uniform(0.6, 1.4)  # in contact: the guard stands aside
+        # ∫e: from 0 to beyond the integral limit, so that the anti-windup clips on some ticks.
+        integral = rng.normal(scale=0.02 * (i % 4), size=m) if compiled.has_integral_action else None
+        Gamma, F, saturated, _, error = reference._control(
             x=x,
             model=model,
             desired_motion=desired_motion,
             desired_wrench=desired_wrench,
             measured_wrench=measured_wrench,
+            integral=integral,
         )
+        if integral is not None:
+            law.integral[:] = integral
         status = law.tick(x, model, desired_motion, desired_wrench, measured_wrench)
         # The bits as the servo's _update composes them: the tick's, and the model's bound.
         assert status == int(saturated) | (STATUS_SINGULARITY_BOUNDED if model.bounded else 0)
+        guard_seen += bool(saturated & STATUS_CONTACT_LOST)
         # The null-space force state as Drake's path writes it (the allocator's): N_T (g − k_vn A v).
         null_space = reference.CalcNullSpaceForce(model, x[plant.num_positions() :])
         _assert_agrees(law.null_space_force, null_space, f"{case} null-space force")
         null_space_seen += bool(np.any(null_space))
+        if integral is not None:
+            # ∫e advanced as the servo's _update advances it (IntegrateError, anti-windup).
+            expected = reference.IntegrateError(integral, error, bool(saturated & STATUS_TORQUE_SATURATED))
+            _assert_agrees(law.integral, expected, f"{case} integral")
+            unclipped = integral + error / config.rate
+            clipped_seen += not (saturated & STATUS_TORQUE_SATURATED) and not np.allclose(expected, unclipped)
         if law._module_tick is not None:
             # The CPython-module tick and the ctypes one run the same compiled function: same bits.
             Gamma_module, F_module = law.Gamma.copy(), law.F.copy()
-            assert law._ctypes_tick(x, desired_motion, desired_wrench, measured_wrench) == status
+            assert law._ctypes_tick(x, desired_motion, desired_wrench, measured_wrench, integral) == status
             np.testing.assert_array_equal(law.Gamma, Gamma_module)
             np.testing.assert_array_equal(law.F, F_module)
         saturated_seen += bool(saturated & STATUS_TORQUE_SATURATED)
@@ -285,18 +318,217 @@ def test_compiled_tick_matches_calc_control(models, case):
     assert saturated_seen > 0 and unsaturated_seen > 0
     # The redundant arm's null-space force is exercised, not only zeros (Γ above holds N_T b too).
     assert null_space_seen > 0 or plant.num_velocities() <= law.kernel.model.num_directions
+    # Where there is a speed guard it acts on some ticks (and in contact, not); where there is
+    # integral action its limit clips on some ticks.
+    assert guard_seen > 0 or not len(compiled._guard_axes)
+    assert guard_seen < 30
+    assert clipped_seen > 0 or not compiled.has_integral_action
 
 
-def test_force_speed_guard_keeps_drakes_evaluation(models):
-    # The force-direction speed guard is not in the compiled law: a servo where it can act (a force
-    # direction and a finite force_speed_limit) runs the reference law; with inf it is compiled.
+AUGMENTED_SCENARIOS = sorted(name for name in builtin_scenarios() if load_scenario(name).object is not None)
+
+
+@pytest.fixture(scope="module")
+def augmented_models(test_robot):
+    """name -> (controller plant, frames, load inertia M_O): every built-in scenario with an object
+    (its load as the builder computes it) and the test robot's two hands holding one."""
+    from pydrake.multibody.tree import RotationalInertia, SpatialInertia
+    from pydrake.systems.framework import DiagramBuilder
+
+    from diagrams.builder import _add_models, load_inertia
+
+    models = {}
+    for name in AUGMENTED_SCENARIOS:
+        scenario = load_scenario(name)
+        _, _, object_body = _add_models(DiagramBuilder(), scenario)
+        models[name] = (
+            make_controller_plant(scenario.robots),
+            operational_frames(scenario),
+            load_inertia(scenario, object_body),
+        )
+    # A tree of our own: the tip and the branch (which share the oblique slide) hold one object at
+    # a point O of each, with a load whose centre of mass is off O and whose inertia is not diagonal.
+    plant, _ = test_robot
+    frames = [
+        OperationalFrameConfig(frame="tip", offset=[0.02, -0.01, 0.08], rpy=[0.2, -0.3, 0.1]),
+        OperationalFrameConfig(frame="branch", offset=[0.2, 0.0, 0.0], rpy=[-0.5, 0.4, 1.1]),
+    ]
+    M_O = SpatialInertia.MakeFromCentralInertia(
+        1.3, [0.03, -0.02, 0.05], RotationalInertia(0.02, 0.03, 0.025, 0.002, -0.001, 0.003)
+    ).CopyToFullMatrix6()
+    models["test_robot"] = (plant, frames, M_O)
+    return models
+
+
+AUGMENTED_CASES = {
+    # name: (model, servo config, with the load)
+    **{f"{name}": (name, None, True) for name in AUGMENTED_SCENARIOS},
+    "dual_puma_object integral": (
+        "dual_puma_object",
+        OperationalSpaceServoConfig(tasks=[TaskGainsConfig(ki=[10.0], integral_limit=[0.5])]),
+        True,
+    ),
+    "dual_puma_object without load": ("dual_puma_object", OperationalSpaceServoConfig(), False),
+    "triple_planar_object integral": (
+        "triple_planar_object",
+        OperationalSpaceServoConfig(
+            tasks=[TaskGainsConfig(kp=[100, 200, 300, 400, 500, 600], ki=[4.0], integral_limit=[0.2])]
+        ),
+        True,
+    ),
+    "test robot": (
+        "test_robot",
+        OperationalSpaceServoConfig(null_space_damping=3.0, tasks=[TaskGainsConfig(kp=[100, 200, 300, 400, 500, 600])]),
+        True,
+    ),
+}
+
+
+@needs_compiler
+@pytest.mark.parametrize("case", sorted(AUGMENTED_CASES))
+def test_compiled_augmented_tick_matches_calc_control(augmented_models, case):
+    # The augmented object's law (eq. 14: each effector's a_i, the load's F_L, F⊕ = Σ a_i + F_L) in
+    # the kernel against the servo's own evaluation, at random states, references and ∫e.
+    name, config, with_load = AUGMENTED_CASES[case]
+    plant, frames, M_O = augmented_models[name]
+    if config is None:
+        config = load_scenario(name).servo
+    load = M_O if with_load else None
+    compiled = OperationalSpaceServo(
+        plant=plant, frames=frames, config=config, augmented_object=True, load_inertia=load
+    )
+    reference = OperationalSpaceServo(
+        plant=plant,
+        frames=frames,
+        config=dataclasses.replace(config, compiled="never"),
+        augmented_object=True,
+        load_inertia=load,
+    )
+    assert compiled.compiled and not reference.compiled
+    law = compiled._compiled
+    rng = np.random.default_rng(9)
+    stacked = OperationalFrames(plant, frames)
+    context = plant.CreateDefaultContext()
+    m = stacked.rows(0).size
+    saturated_seen = unsaturated_seen = clipped_seen = 0
+    for i, x in enumerate(_random_states(plant, 30, seed=10)):
+        nq = plant.num_positions()
+        plant.SetPositions(context, x[:nq] + rng.normal(scale=0.01, size=nq))
+        model = operational_space_model(
+            time=0.0,
+            q=x[:nq],
+            A=plant.CalcMassMatrix(context),
+            J=stacked.jacobian(context),
+            g=-plant.CalcGravityGeneralizedForces(context),
+            epsilon=1 / 500.0,
+        )
+        desired_motion, wrench, _ = _desired(rng, 1)
+        if i % 2:
+            # Every other tick nearly at rest where the object is: torques within the limits.
+            x = np.concatenate([x[:nq], 0.01 * x[nq:]])
+            plant.SetPositions(context, x[:nq])
+            R_WO, p_WO = stacked.pose(context, 0)
+            desired_motion = np.concatenate([R_WO.ravel(), p_WO, 0.01 * rng.normal(size=12)])
+        integral = rng.normal(scale=0.03 * (i % 4), size=m) if compiled.has_integral_action else None
+        Gamma, F_plus, saturated, a, error = reference._control(
+            x=x,
+            model=model,
+            desired_motion=desired_motion,
+            desired_wrench=wrench,
+            measured_wrench=wrench,
+            integral=integral,
+        )
+        if integral is not None:
+            law.integral[:] = integral
+        status = law.tick(x, model, desired_motion, wrench, wrench)
+        assert status == int(saturated) | (STATUS_SINGULARITY_BOUNDED if model.bounded else 0)
+        _assert_agrees(law.Gamma, Gamma, f"{case} Gamma")
+        _assert_agrees(law.F, F_plus, f"{case} F⊕")
+        _assert_agrees(law.effector_dynamics, a, f"{case} effector dynamics a")
+        _assert_agrees(law.null_space_force, reference.CalcNullSpaceForce(model, x[nq:]), f"{case} null-space force")
+        if integral is not None:
+            expected = reference.IntegrateError(integral, error, bool(saturated & STATUS_TORQUE_SATURATED))
+            _assert_agrees(law.integral, expected, f"{case} integral")
+            clipped_seen += not (saturated & STATUS_TORQUE_SATURATED) and not np.allclose(
+                expected, integral + error / config.rate
+            )
+        if law._module_tick is not None:
+            # The CPython-module tick and the ctypes one run the same compiled function: same bits.
+            held = law.Gamma.copy(), law.F.copy(), law.effector_dynamics.copy()
+            assert law._ctypes_tick(x, desired_motion, wrench, wrench, integral) == status
+            for after, before in zip((law.Gamma, law.F, law.effector_dynamics), held):
+                np.testing.assert_array_equal(after, before)
+        saturated_seen += bool(saturated & STATUS_TORQUE_SATURATED)
+        unsaturated_seen += not saturated & STATUS_TORQUE_SATURATED
+    assert saturated_seen > 0 and unsaturated_seen > 0
+    assert clipped_seen > 0 or not compiled.has_integral_action
+
+
+@needs_compiler
+def test_compiled_augmented_tick_holds_on_non_finite_input(augmented_models):
+    plant, frames, M_O = augmented_models["dual_puma_object"]
+    config = OperationalSpaceServoConfig()
+    servo = OperationalSpaceServo(plant=plant, frames=frames, config=config, augmented_object=True, load_inertia=M_O)
+    law = servo._compiled
+    x = next(_random_states(plant, 1, seed=11))
+    context = plant.CreateDefaultContext()
+    nq = plant.num_positions()
+    plant.SetPositions(context, x[:nq])
+    stacked = OperationalFrames(plant, frames)
+    model = operational_space_model(
+        time=0.0,
+        q=x[:nq],
+        A=plant.CalcMassMatrix(context),
+        J=stacked.jacobian(context),
+        g=-plant.CalcGravityGeneralizedForces(context),
+        epsilon=1 / 500.0,
+    )
+    R_WO, p_WO = stacked.pose(context, 0)
+    desired_motion, wrench = np.concatenate([R_WO.ravel(), p_WO, np.zeros(12)]), np.zeros(6)
+    bound = STATUS_SINGULARITY_BOUNDED if model.bounded else 0
+    assert law.tick(x, model, desired_motion, wrench, wrench) in (bound, bound | STATUS_TORQUE_SATURATED)
+    held = law.Gamma.copy(), law.F.copy(), law.null_space_force.copy(), law.effector_dynamics.copy()
+    for bad_x, bad_motion, expected in (
+        (np.where(np.arange(x.size) == 3, np.nan, x), desired_motion, STATUS_NON_FINITE_HELD),
+        (x, np.where(np.arange(24) == 9, np.inf, desired_motion), STATUS_NON_FINITE_HELD | bound),
+    ):
+        assert law.tick(bad_x, model, bad_motion, wrench, wrench) == expected
+        for after, before in zip((law.Gamma, law.F, law.null_space_force, law.effector_dynamics), held):
+            np.testing.assert_array_equal(after, before)  # the last finite values, bit for bit
+
+
+@needs_compiler
+@pytest.mark.parametrize("name", AUGMENTED_SCENARIOS + ["test_robot"])
+def test_allocator_kinematics_from_the_kernel_match_drake(augmented_models, name):
+    # The allocator's per-tick kinematics (stacked J at O, the grasp points p_WF, O, and E from
+    # them) from one compiled call against its pydrake evaluation (CalcJacobianSpatialVelocity,
+    # CalcPoseInWorld), at random states.
+    from systems.allocator import AugmentedObjectAllocator, AugmentedObjectAllocatorConfig
+
+    plant, frames, _ = augmented_models[name]
+    config = AugmentedObjectAllocatorConfig()
+    compiled = AugmentedObjectAllocator(plant=plant, frames=frames, config=config)
+    reference = AugmentedObjectAllocator(
+        plant=plant, frames=frames, config=dataclasses.replace(config, compiled="never")
+    )
+    assert compiled.compiled and not reference.compiled
+    for x in _random_states(plant, 20, seed=12):
+        for label, actual, expected in zip(
+            ("J", "grasp points", "O", "E"), compiled.CalcKinematics(x), reference.CalcKinematics(x)
+        ):
+            _assert_agrees(actual, expected, f"{name} {label}")
+
+
+@needs_compiler
+def test_force_speed_guard_and_integral_action_are_compiled(models):
+    # The whole law is in the kernel: the speed guard of force directions (a finite
+    # force_speed_limit) and integral action (ki) no longer keep Drake's evaluation.
     plant, frames = models["puma_surface_force"]
-    tasks = [TaskGainsConfig(force_directions=["vz"])]
-    guarded = OperationalSpaceServoConfig(tasks=tasks, force_speed_limit=0.1)
-    assert not OperationalSpaceServo(plant=plant, frames=frames, config=guarded).compiled
-    if compiled_kernel.compiler_command() is not None:
-        unguarded = dataclasses.replace(guarded, force_speed_limit=math.inf)
-        assert OperationalSpaceServo(plant=plant, frames=frames, config=unguarded).compiled
+    for config in (
+        OperationalSpaceServoConfig(tasks=[TaskGainsConfig(force_directions=["vz"])], force_speed_limit=0.1),
+        OperationalSpaceServoConfig(tasks=[TaskGainsConfig(ki=[5.0])]),
+    ):
+        assert OperationalSpaceServo(plant=plant, frames=frames, config=config).compiled
 
 
 @needs_compiler
@@ -388,17 +620,19 @@ METRIC_AGREEMENT = 1e-9
 @pytest.mark.parametrize("name", sorted(builtin_scenarios()))
 def test_scenario_metrics_unchanged_with_kernels(name):
     results = {}
+    has_allocator = load_scenario(name).allocator is not None
     for setting in ("auto", "never"):
-        scenario = load_scenario(
-            name, [f"duration={SCENARIO_SECONDS}", f"servo.compiled={setting}", f"estimator.compiled={setting}"]
-        )
+        overrides = [f"duration={SCENARIO_SECONDS}", f"servo.compiled={setting}", f"estimator.compiled={setting}"]
+        if has_allocator:
+            overrides.append(f"allocator.compiled={setting}")
+        scenario = load_scenario(name, overrides)
         results[setting] = run_scenario(scenario)
     on, off = results["auto"], results["never"]
     assert on.built.estimator.compiled and not off.built.estimator.compiled
-    servo = on.built.servo
-    # The speed guard of force directions is not compiled: such a servo keeps Drake's evaluation.
-    guarded = servo.has_force_control and math.isfinite(scenario.servo.force_speed_limit)
-    assert servo.compiled == (not servo.augmented_object and not guarded)
+    if has_allocator:
+        assert on.built.allocator.compiled and not off.built.allocator.compiled
+    # Every scenario's servo runs compiled: augmented objects, force control with its speed guard.
+    assert on.built.servo.compiled and not off.built.servo.compiled
     np.testing.assert_allclose(on.log["q"], off.log["q"], rtol=0, atol=1e-12)
     for key, value in off.metrics.items():
         if key in ("wall_time", "real_time_factor"):
@@ -471,13 +705,6 @@ def test_compiled_estimator_model_matches_reference(models, name):
                 err_msg=f"{name} {field}",
             )
     assert bounded_seen or name != "puma_free_motion"
-
-
-def test_integral_action_keeps_drakes_evaluation(models):
-    # The compiled tick has no integral state: a servo with ki runs the reference law.
-    plant, frames = models["puma_free_motion"]
-    config = OperationalSpaceServoConfig(tasks=[TaskGainsConfig(ki=[5.0])])
-    assert not OperationalSpaceServo(plant=plant, frames=frames, config=config).compiled
 
 
 def test_disabled_gravity_falls_back(tmp_path):
