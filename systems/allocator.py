@@ -7,7 +7,7 @@ import numpy as np
 from pydrake.math import RollPitchYaw
 from pydrake.systems.framework import LeafSystem
 
-from systems.compiled_kernel import COMPILED_SETTINGS, load_kernel
+from systems.compiled_kernel import COMPILED_SETTINGS, load_active_set_solver, load_kernel
 from systems.force_allocation import AllocationStatus, InternalWrenchMap, MinimumEffortQP, effort_weights
 from systems.joints import joint_effort_limits
 from systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
@@ -61,8 +61,10 @@ class AugmentedObjectAllocatorConfig:
             Otherwise, and whenever the active set changes, OSQP runs as before.
         compiled: "auto": the kinematics of each tick (J, the frames' poses and grasp points) come
             from the kernel compiled from the controller plant (`systems/compiled_kernel.py`,
-            the servo's) when a C compiler is present, else Drake's evaluation, logged; "never":
-            always Drake's. Grasp points named by `grasp_frames` keep Drake's evaluation.
+            the servo's), and the active-set solve (`active_set_first`, and the completion of an
+            unconverged OSQP solve) runs compiled, when a C compiler is present; else Drake's
+            evaluation and numpy, logged; "never": always those. Grasp points named by
+            `grasp_frames` keep Drake's evaluation.
     """
 
     joint_weights: list[float] = dataclasses.field(default_factory=list)
@@ -284,7 +286,9 @@ class AugmentedObjectAllocator(LeafSystem):
         else:
             self._internal_lower = self._internal_upper = None
 
+        solver = load_active_set_solver() if config.compiled == "auto" else None
         self._qp_arguments = dict(
+            active_set_solver=None if solver is None else solver.solve,
             effector_joints=self._chains,
             weights=weights,
             torque_lower=lower,
@@ -409,7 +413,7 @@ class AugmentedObjectAllocator(LeafSystem):
         """(J (mN × n), grasp points (N × 3), O (3), E (k × mN)) at state x, world frame."""
         if self._kernel is not None:
             J, R_WO, p_WO = self._kernel.frame_kinematics(x)
-            O = p_WO.mean(axis=0)
+            O = p_WO.sum(axis=0) / self._N  # the mean, without np.mean's overhead
             grasp = p_WO - (R_WO @ self._origin_offsets[:, :, None])[:, :, 0]
             return J, grasp, O, self._internal.matrix(grasp, O)
         context = self._plant_context

@@ -458,3 +458,172 @@ class CompiledServoLaw:
         if integral is not None and integral is not self.integral:
             self.integral[:] = integral
         return self._function(*self._addresses)
+
+
+# ---- the active-set solve of the allocator's QP (systems.force_allocation.active_set_solution) ----
+
+ACTIVE_SET_SOURCE = r"""
+#include <math.h>
+/* systems.force_allocation.active_set_solution, line by line: the QP min ½ xᵀPx + qᵀx s.t.
+   l ≤ Ax ≤ u (P n×n, A rows×n, row-major) on the active set that the multipliers y name; returns 1
+   with x and the multipliers written when the result is optimal (primal feasible to
+   eps_abs + eps_rel · size, every multiplier of the right sign), else 0. work: (n + rows)² +
+   2 (n + rows) doubles; flags: 2 rows ints. The KKT system is solved by LU with partial pivoting
+   (LAPACK's dgesv, which numpy.linalg.solve calls, does the same), rejected when a pivot is 0. */
+int opspace_active_set_solution(int n, int rows, const double* P, const double* q, const double* A,
+                                const double* l, const double* u, const double* y, double eps_abs, double eps_rel,
+                                double* x, double* multipliers, double* work, int* flags) {
+  double size = 0.0;
+  for (int i = 0; i < rows; ++i) {
+    if (!isfinite(y[i])) return 0;
+    size = fabs(y[i]) > size ? fabs(y[i]) : size;
+  }
+  int* upper = flags;
+  int* lower = flags + rows;
+  int active = 0;
+  for (int i = 0; i < rows; ++i) {
+    const int equality = l[i] == u[i];
+    upper[i] = equality || y[i] > 1e-6 * size;
+    lower[i] = !upper[i] && y[i] < -1e-6 * size;
+    active += upper[i] || lower[i];
+  }
+  if (active > n) return 0;
+  const int k = n + active;
+  double* K = work;
+  double* z = work + k * k;
+  double* Ax = z + k;
+  for (int i = 0; i < k * k; ++i) K[i] = 0.0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) K[i * k + j] = P[i * n + j];
+  int r = n;
+  double b_size = 0.0;
+  for (int i = 0; i < rows; ++i) {
+    if (!(upper[i] || lower[i])) continue;
+    const double b = upper[i] ? u[i] : l[i];
+    if (!isfinite(b)) return 0;
+    b_size = fabs(b) > b_size ? fabs(b) : b_size;
+    for (int j = 0; j < n; ++j) K[r * k + j] = K[j * k + r] = A[i * n + j];
+    z[r] = b;
+    ++r;
+  }
+  for (int i = 0; i < n; ++i) z[i] = -q[i];
+  /* LU with partial pivoting, applied to z as it goes */
+  for (int c = 0; c < k; ++c) {
+    int pivot = c;
+    for (int i = c + 1; i < k; ++i)
+      if (fabs(K[i * k + c]) > fabs(K[pivot * k + c])) pivot = i;
+    if (K[pivot * k + c] == 0.0) return 0;
+    if (pivot != c) {
+      for (int j = 0; j < k; ++j) {
+        const double t = K[c * k + j];
+        K[c * k + j] = K[pivot * k + j];
+        K[pivot * k + j] = t;
+      }
+      const double t = z[c];
+      z[c] = z[pivot];
+      z[pivot] = t;
+    }
+    for (int i = c + 1; i < k; ++i) {
+      const double factor = K[i * k + c] / K[c * k + c];
+      if (factor == 0.0) continue;
+      for (int j = c + 1; j < k; ++j) K[i * k + j] -= factor * K[c * k + j];
+      z[i] -= factor * z[c];
+    }
+  }
+  for (int i = k - 1; i >= 0; --i) {
+    double s = z[i];
+    for (int j = i + 1; j < k; ++j) s -= K[i * k + j] * z[j];
+    z[i] = s / K[i * k + i];
+  }
+  for (int i = 0; i < k; ++i)
+    if (!isfinite(z[i])) return 0;
+  double Ax_size = 0.0, multiplier_size = 0.0;
+  r = n;
+  for (int i = 0; i < rows; ++i) {
+    double s = 0.0;
+    for (int j = 0; j < n; ++j) s += A[i * n + j] * z[j];
+    Ax[i] = s;
+    Ax_size = fabs(s) > Ax_size ? fabs(s) : Ax_size;
+    multipliers[i] = (upper[i] || lower[i]) ? z[r++] : 0.0;
+    multiplier_size = fabs(multipliers[i]) > multiplier_size ? fabs(multipliers[i]) : multiplier_size;
+  }
+  const double tolerance = eps_abs + eps_rel * (Ax_size > b_size ? Ax_size : b_size);
+  for (int i = 0; i < rows; ++i)
+    if (Ax[i] > u[i] + tolerance || Ax[i] < l[i] - tolerance) return 0;
+  const double sign_tolerance = 1e-9 * (multiplier_size > 1e-300 ? multiplier_size : 1e-300);
+  for (int i = 0; i < rows; ++i) {
+    if (upper[i] && l[i] != u[i] && multipliers[i] < -sign_tolerance) return 0;
+    if (lower[i] && multipliers[i] > sign_tolerance) return 0;
+  }
+  for (int i = 0; i < n; ++i) x[i] = z[i];
+  return 1;
+}
+"""
+
+
+class CompiledActiveSetSolver:
+    """`opspace_active_set_solution` (ACTIVE_SET_SOURCE) over numpy arrays: `solve(P, q, A, l, u,
+    y, eps_abs=, eps_rel=)` has the signature and results of `force_allocation.active_set_solution`."""
+
+    def __init__(self, library: ctypes.CDLL):
+        function = library.opspace_active_set_solution
+        pointer = ctypes.c_void_p
+        function.argtypes = [
+            ctypes.c_int,
+            ctypes.c_int,
+            *[pointer] * 6,
+            ctypes.c_double,
+            ctypes.c_double,
+            *[pointer] * 4,
+        ]
+        function.restype = ctypes.c_int
+        self._function = function
+        self._buffers = {}
+
+    def solve(self, P, q, A, l, u, y, *, eps_abs: float, eps_rel: float):
+        if y is None:
+            return None
+        n, rows = P.shape[0], A.shape[0]
+        buffers = self._buffers.get((n, rows))
+        if buffers is None:
+            size = n + rows
+            buffers = (np.empty(size * size + 2 * size), np.empty(2 * rows, dtype=np.intc))
+            self._buffers[(n, rows)] = buffers
+        work, flags = buffers
+        arrays = [np.ascontiguousarray(a, dtype=float) for a in (P, q, A, l, u, y)]
+        x, multipliers = np.empty(n), np.empty(rows)
+        accepted = self._function(
+            n,
+            rows,
+            *(a.ctypes.data for a in arrays),
+            float(eps_abs),
+            float(eps_rel),
+            x.ctypes.data,
+            multipliers.ctypes.data,
+            work.ctypes.data,
+            flags.ctypes.data,
+        )
+        return (x, multipliers) if accepted else None
+
+
+@functools.cache
+def load_active_set_solver() -> CompiledActiveSetSolver | None:
+    """The compiled active-set solve (cached like the kernels, by its source's hash), or None
+    (logged) without a C compiler: `force_allocation.active_set_solution` then runs in numpy."""
+    key = hashlib.sha256("\n".join([ACTIVE_SET_SOURCE, *COMPILE_FLAGS]).encode()).hexdigest()[:32]
+    path = cache_directory() / f"opspace_active_set_{key}.so"
+    if not path.exists():
+        compiler = compiler_command()
+        if compiler is None:
+            LOG.warning("allocator.compiled: no C compiler; the active-set solve runs in numpy")
+            return None
+        try:
+            _compile(ACTIVE_SET_SOURCE, path, compiler, [])
+        except (OSError, RuntimeError) as error:
+            LOG.warning("allocator.compiled: compiling the active-set solve failed (%s); numpy runs", error)
+            return None
+    try:
+        return CompiledActiveSetSolver(ctypes.CDLL(str(path)))
+    except OSError as error:
+        LOG.warning("allocator.compiled: loading %s failed (%s); numpy runs", path, error)
+        return None

@@ -516,6 +516,9 @@ class MinimumEffortQP:
             multipliers name (`active_set_solution`: the KKT system in closed form, accepted only
             if it satisfies the KKT conditions of the whole QP, which makes it the QP's unique
             optimum); OSQP runs only when it is not (`info.active_set_first` says which answered).
+        active_set_solver: a function with `active_set_solution`'s signature and results to use in
+            its place (the compiled one, `compiled_kernel.load_active_set_solver().solve`);
+            None: `active_set_solution`.
         check_termination: OSQP checks convergence every this many iterations (OSQP's default is
             25; a warm-started tick here converges in 20 to 50, so 5 saves up to 20 iterations).
         softening_weight: ρ relative to max diag(P).
@@ -537,6 +540,7 @@ class MinimumEffortQP:
         max_iter: int = 4000,
         polish: bool = True,
         active_set_first: bool = False,
+        active_set_solver=None,
         check_termination: int = 5,
         softening_weight: float = 1e4,
         internal_softening_weight: float = 1e6,
@@ -665,6 +669,8 @@ class MinimumEffortQP:
             verbose=False,
         )
         self._active_set_first = bool(active_set_first)
+        self._G_dense = np.tile(np.eye(m), (1, N))
+        self._active_set_solver = active_set_solution if active_set_solver is None else active_set_solver
         self._hard = None
         self._soft = None
         self._softer = None
@@ -767,6 +773,8 @@ class MinimumEffortQP:
         Gamma_N = np.asarray(null_space_torque, dtype=float)
         if Gamma_N.shape != (self.n,):
             raise ValueError(f"null_space_torque has shape {Gamma_N.shape}; expected {(self.n,)}")
+        if ((Gamma_N <= self._upper_all) & (Gamma_N >= self._lower_all)).all():
+            return Gamma_N, 1.0  # within every limit: α = 1 (the common case, without the divisions)
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = np.where(
                 Gamma_N > self._upper_all,
@@ -801,8 +809,8 @@ class MinimumEffortQP:
     def _dense_problem(self, H2, D, J, E, level: AllocationStatus):
         """The scaled problem of a level as dense arrays (P̃, Ã) for the active-set completion."""
         P = H2 * self._P_mask
-        m, mN, k = self.m, self._mN, self.k
-        blocks = [np.tile(np.eye(m), (1, self.N)) * D] if level == AllocationStatus.EXACT else []
+        mN, k = self._mN, self.k
+        blocks = [self._G_dense * D] if level == AllocationStatus.EXACT else []
         blocks.append(J[:, self.torque_rows].T * D)
         if k:
             blocks.append(E * D)
@@ -818,7 +826,7 @@ class MinimumEffortQP:
 
     def _complete(self, P, q, A, l, u, y):
         settings = self._settings
-        return active_set_solution(P, q, A, l, u, y, eps_abs=settings["eps_abs"], eps_rel=settings["eps_rel"])
+        return self._active_set_solver(P, q, A, l, u, y, eps_abs=settings["eps_abs"], eps_rel=settings["eps_rel"])
 
     def _run(self, solver, level, H2, D, J, E, q, l, u, info):
         """Solves one level; (x, y) of the scaled problem, or None."""

@@ -24,6 +24,7 @@ from pydrake.systems.analysis import Simulator
 
 from diagrams.robot import add_robot, make_parser
 from diagrams.scenario import RobotConfig
+from systems import compiled_kernel
 from systems.allocator import (
     STATUS_EXACT,
     STATUS_HELD,
@@ -299,6 +300,57 @@ def test_active_set_solution_accepts_only_the_optimal_active_set():
     np.testing.assert_allclose(x, [2.0, 0.0], atol=1e-15)
     # Violated bound (u = 1, guessed inactive): x = (2, 0) is infeasible: rejected.
     assert active_set_solution(P, q, A, l, np.array([1.0]), np.array([0.0]), eps_abs=1e-9, eps_rel=1e-9) is None
+
+
+@pytest.mark.skipif(compiled_kernel.compiler_command() is None, reason="no C compiler (cc)")
+def test_compiled_active_set_solution_matches_numpys(pumas):
+    """The compiled active-set solve against `active_set_solution` (numpy, LAPACK's LU): the same
+    accept/reject decision and the same x and multipliers, on the hand-made problem above and on
+    the two-PUMA QP with torque limits at 10 % and a bounded squeeze and twist, from multipliers
+    that name the right active set, the active set without one of its rows, and noise."""
+    solver = compiled_kernel.load_active_set_solver()
+    assert solver is not None
+    P, q, A = np.eye(2), np.array([-2.0, 0.0]), np.array([[1.0, 0.0]])
+    cases = [
+        (P, q, A, np.array([-np.inf]), np.array([u]), np.array([y]))
+        for u, y in ((1.0, 0.7), (3.0, 0.5), (3.0, 0.0), (1.0, 0.0), (1.0, np.nan))
+    ]
+    rig = pumas
+    scale = 0.1
+    qp = rig.qp(scale=scale, num_internal=2)
+    setpoint, delta = np.array([10.0, 0.0]), np.array([5.0, 1.0])
+    lower, upper = scale * rig.lower, scale * rig.upper
+    rng = np.random.default_rng(40)
+    for q_arm, F_plus in zip(configurations(rig, 8, amplitude=0.02, seed=40), requests(rig, 8, seed=40)):
+        J = rig.jacobian(q_arm)
+        grasp, O = rig.geometry(q_arm)
+        E, _ = internal_wrench_matrix(grasp, O, rig.rows)
+        F_plus = F_plus * 1.1 / (torque_violation(J, minimum_effort_wrenches(J, rig.weights, F_plus), lower, upper) + 1)
+        bands = dict(internal_lower=setpoint - delta, internal_upper=setpoint + delta)
+        F, status, info = qp.solve(J=J, F_plus=F_plus, E=E, **bands)
+        if status != AllocationStatus.EXACT:
+            continue
+        P = block_diagonal_P(J, rig.weights, rig.m)
+        A = np.vstack([grasp_map(rig.N, rig.m), J[:, qp.torque_rows].T, E])
+        l, u = qp.bounds(F_plus, **bands)
+        dropped = info.y.copy()
+        dropped[np.argmax(np.abs(dropped[rig.m :])) + rig.m] = 0.0
+        for y in (info.y, dropped, rng.normal(size=info.y.size)):
+            cases.append((P, np.zeros(P.shape[0]), A, l, u, y))
+    accepted = rejected = 0
+    for P, q, A, l, u, y in cases:
+        expected = active_set_solution(P, q, A, l, u, y, eps_abs=EPS, eps_rel=EPS)
+        actual = solver.solve(P, q, A, l, u, y, eps_abs=EPS, eps_rel=EPS)
+        assert (actual is None) == (expected is None)
+        if expected is None:
+            rejected += 1
+            continue
+        accepted += 1
+        # Two LU factorizations with partial pivoting of the same KKT matrix: agreement to round-off
+        # (measured ≤ 1.5e-15 relative), bounded by the kernels' 1e-12.
+        for a, e in zip(actual, expected):
+            np.testing.assert_allclose(a, e, rtol=0, atol=1e-12 * max(1.0, np.abs(e).max()))
+    assert accepted >= 6 and rejected >= 6
 
 
 def test_planar_internal_wrenches_are_squeezes_only(planar):
