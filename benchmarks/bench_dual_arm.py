@@ -14,10 +14,12 @@ cubic through the logged q, fed as desired state and acceleration by a C++ Traje
 `bench_single_arm.py` does).
 
 What is measured:
-    1. the real-time-factor ratio ours/IDC of the scenario as it is, with `allocator=null` (the
-       servo's natural split, no QP), with the estimator at 50 Hz, and with options that would
-       make ours cheaper (VARIANTS below): ratio = geometric mean of the IDC walls just before
-       and after / our wall; each variant's tracking and effort metrics from the same run;
+    1. the real-time-factor ratio ours/IDC of the scenario as it is, as before the augmented
+       servo's kernel (BEFORE: its tick in Drake's evaluation, the allocator's kinematics from
+       pydrake, OSQP every tick), with every kernel off, with `allocator=null` (the servo's
+       natural split, no QP), with the estimator at 50 Hz, and with options (VARIANTS below):
+       ratio = geometric mean of the IDC walls just before and after / our wall; each variant's
+       tracking and effort metrics from the same run, and how far its torques are from "as is";
     2. where our run's time goes: every Python callback (servo, estimator, allocator with its
        kinematics and QP inside, grasp wrist sensors) timed in unprofiled runs, the rest of the
        wall time split by py-spy's shares of the native samples (plant step with the weld
@@ -27,7 +29,8 @@ What is measured:
        form, and an active-set fast path (below), timed interleaved on the same data; how often
        the closed form already satisfies every bound; how far the fast path is from the QP.
 
-The fast path (an option measured here, not a change of systems/): the allocator keeps last
+The fast path (prototyped here first; now in systems/ as `allocator.active_set_first`, on by
+default, whose solve `MinimumEffortQP` does with `active_set_solution`): the allocator keeps last
 tick's multipliers y in its state; the rows they name (plus Σ F_i = F⊕) are taken as active,
 the equality-constrained problem on them is solved in closed form (F = P⁻¹Aᵀ(AP⁻¹Aᵀ)⁻¹b with
 P = 2 blockdiag(J_i W J_iᵀ)), and the result is accepted only if it satisfies the KKT conditions
@@ -964,8 +967,8 @@ def print_report(report: dict) -> None:
     print(f"  IDC max joint tracking error of the logged trajectories: {rtf['idc_max_joint_tracking_error']:.2e} rad")
 
     breakdown = report.get("breakdown")
-    if breakdown and "error" not in breakdown:
-        timed = report["timed_breakdown"]
+    timed = report.get("timed_breakdown")
+    if timed:
         print(
             f"\nWhere our time goes, measured: every Python callback timed in {timed['runs']} unprofiled runs "
             f"(median), µs per {1e3 * report['time_step']:g} ms step (info):"
@@ -975,6 +978,7 @@ def print_report(report: dict) -> None:
             print(f"  {category:<52} {value:7.1f} µs" + (f"  ({calls:.2f} calls per step)" if calls else ""))
         for category, value in timed.get("outside_split_us_per_step", {}).items():
             print(f"    of which {category:<43} {value:7.1f} µs (py-spy's share of the native samples)")
+    if breakdown and "error" not in breakdown:
         for kind, title in (("ours", "ours (as is)"), ("idc", "IDC run")):
             b = breakdown[kind]
             print(
