@@ -297,6 +297,7 @@ SETTINGS = [
     (D, ["allocator.max_iter=0"], "allocator.max_iter"),
     (D, ["allocator.max_iter=1.5"], "allocator.max_iter"),
     (D, ["allocator.polish=maybe"], "allocator.polish"),
+    (D, ["allocator.active_set_first=maybe"], "allocator.active_set_first"),
     # held object
     (D, ["object.name=[1]"], "object.name"),
     (D, ["object.file=/nonexistent/box.sdf"], "object.file"),
