@@ -333,18 +333,16 @@ def augmented_models(test_robot):
     """name -> (controller plant, frames, load inertia M_O): every built-in scenario with an object
     (its load as the builder computes it) and the test robot's two hands holding one."""
     from pydrake.multibody.tree import RotationalInertia, SpatialInertia
-    from pydrake.systems.framework import DiagramBuilder
 
-    from diagrams.builder import _add_models, load_inertia
+    from diagrams.builder import load_inertia
 
     models = {}
     for name in AUGMENTED_SCENARIOS:
         scenario = load_scenario(name)
-        _, _, object_body = _add_models(DiagramBuilder(), scenario)
         models[name] = (
             make_controller_plant(scenario.robots),
             operational_frames(scenario),
-            load_inertia(scenario, object_body),
+            load_inertia(scenario),
         )
     # A tree of our own: the tip and the branch (which share the oblique slide) hold one object at
     # a point O of each, with a load whose centre of mass is off O and whose inertia is not diagonal.
