@@ -306,7 +306,7 @@ CONTACT_LOSS_SCENARIO = "puma_surface_drop"
 def contact_loss_page(context, number: int) -> Figure:
     """The force loop when the surface is not where it expects it: the same runs as the
     singularity section's contact-loss table (shared through the report's run cache)."""
-    from reports.report import contact_loss_runs
+    from reports.sections.singularity import contact_loss_runs
     from reports.singularity_study import CONTACT_LOSS_COLUMNS, CONTACT_LOSS_WIDTHS, contact_loss_rows
 
     figure = new_page(

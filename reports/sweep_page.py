@@ -73,7 +73,7 @@ def worst_cases(rows: list[dict], metrics: list[str]) -> list[tuple[str, dict, f
 
 
 def _display(metric: str):
-    from reports.report import METRIC_UNITS
+    from reports.sections.common import METRIC_UNITS
 
     if metric in METRIC_UNITS:
         _, scale, unit, meaning = METRIC_UNITS[metric]

@@ -11,13 +11,17 @@ import pytest
 
 from diagrams.builder import build_diagram
 from diagrams.scenario import builtin_scenarios, load_scenario
+from reports import context as report_context
 from reports import report
 from reports.diagram_drawing import diagram_structure, draw_block_diagram, topological_layers
 from reports.pages import text_page
 from reports.report import REPORT_FILE, Section, build_report
+from reports.sections import redundancy as redundancy_section
+from reports.sections import scenario as scenario_section
+from reports.sections import singularity as singularity_section
 
 SHORT = ["duration=0.3"]  # enough for every page to have data; keeps each run well under a second
-PAGES_PER_SCENARIO = 4  # overview and drawing, tracking (and force), joint torques, metrics
+PAGES_PER_SCENARIO = 5  # overview and drawing, tracking (path, errors, force), joint positions, torques, metrics
 TITLE_PAGES = 1
 RATE_STUDY_PAGES = 1
 
@@ -139,7 +143,7 @@ def test_drawing_without_graphviz(tmp_path, monkeypatch):
     def no_graphviz(*args, **kwargs):
         raise AssertionError("render_graphviz called although dot is absent")
 
-    monkeypatch.setattr(report, "render_graphviz", no_graphviz)
+    monkeypatch.setattr(scenario_section, "render_graphviz", no_graphviz)
     path = build_report(
         out_dir=tmp_path,
         scenarios=["puma_free_motion"],
@@ -286,7 +290,7 @@ def test_redundancy_section(tmp_path, monkeypatch):
     monkeypatch.setattr(diagrams.scenario, "builtin_scenarios", lambda: dict(builtins))
     monkeypatch.setattr(report, "builtin_scenarios", lambda: dict(builtins))
     monkeypatch.setattr(report, "SECTIONS", [report.redundancy_sections])
-    monkeypatch.setattr(report, "REDUNDANCY_THEOREM1_SAMPLES", REDUNDANCY_SAMPLES)
+    monkeypatch.setattr(redundancy_section, "REDUNDANCY_THEOREM1_SAMPLES", REDUNDANCY_SAMPLES)
     out = tmp_path / "out"
     # puma_free_motion has no dextrous section: it is not run.
     path = build_report(
@@ -650,13 +654,13 @@ def test_tree_section(tmp_path, monkeypatch):
 def test_tree_section_shares_the_scenario_runs(tmp_path, monkeypatch):
     """The tracking pages use the scenario's own run: one simulation for both sections."""
     calls = []
-    run_scenario = report.run_scenario
+    run_scenario = report_context.run_scenario
 
     def counting(scenario, *args, **kwargs):
         calls.append(scenario.name)
         return run_scenario(scenario, *args, **kwargs)
 
-    monkeypatch.setattr(report, "run_scenario", counting)
+    monkeypatch.setattr(report_context, "run_scenario", counting)
     monkeypatch.setattr(report, "SECTIONS", [report.scenario_sections, report.tree_sections])
     path = build_report(
         robustness_study=False,
@@ -726,7 +730,7 @@ def test_singularity_section_shows_the_saved_study_and_the_contact_loss_runs(tmp
 
     from reports.singularity_study import load_studies
 
-    monkeypatch.setattr(report, "SINGULARITY_SAMPLES", 100)
+    monkeypatch.setattr(singularity_section, "SINGULARITY_SAMPLES", 100)
     path = build_report(
         out_dir=tmp_path,
         scenarios=["puma_surface_force", "puma_surface_drop"],

@@ -201,7 +201,7 @@ def test_the_report_robustness_section_is_made_of_ordinary_runs(tmp_path):
         robustness_draws=2,
     )
     pages = len(re.findall(rb"/Type\s*/Page(?![A-Za-z])", path.read_bytes()))
-    assert pages == 1 + 2 * 4 + 3  # title, two scenarios, the section's three pages
+    assert pages == 1 + 2 * 5 + 3  # title, two scenarios (five pages each), the section's three pages
     folder = tmp_path / "robustness"
     for seed in (1, 2):
         drawn = load_scenario(str(folder / f"puma_free_motion_draw_{seed:02d}" / "scenario.yaml"))

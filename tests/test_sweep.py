@@ -25,6 +25,7 @@ from diagrams.sweep import (
     read_sweep_table,
     run_sweep,
 )
+from reports import context as report_context
 from reports import report
 from reports.report import build_report
 from reports.sweep_page import SWEEP_REPORT_FILE
@@ -234,7 +235,9 @@ def test_report_simulates_its_runs_on_the_cluster_with_the_serial_results(
     tmp_path, cluster, serial_gain_grid, monkeypatch
 ):
     # Every run the sections ask for is simulated on the workers first: none in this process.
-    monkeypatch.setattr(report, "run_scenario", lambda *args, **kwargs: pytest.fail(f"ran in process: {args[0].name}"))
+    monkeypatch.setattr(
+        report_context, "run_scenario", lambda *args, **kwargs: pytest.fail(f"ran in process: {args[0].name}")
+    )
     path = build_report(
         out_dir=tmp_path,
         scenarios=["puma_free_motion"],
@@ -246,7 +249,7 @@ def test_report_simulates_its_runs_on_the_cluster_with_the_serial_results(
         overrides=[SHORT],
         client=cluster,
     )
-    assert page_count(path) == 1 + 4 + 1  # title, the scenario's four pages, the rate study's page
+    assert page_count(path) == 1 + 5 + 1  # title, the scenario's five pages, the rate study's page
     # The sections were drawn on the workers and joined in order: every page has its footer.
     pages = [page.extract_text() for page in PdfReader(path).pages]
     for number, text in enumerate(pages, start=1):
