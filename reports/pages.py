@@ -300,9 +300,14 @@ def figure_page(
 
 
 def add_image(figure: Figure, image: np.ndarray, *, rect: tuple[float, float, float, float]):
-    """Shows a raster image (e.g. a rendered Graphviz drawing) in `rect`, aspect preserved."""
+    """Shows a raster image (e.g. a rendered Graphviz drawing) in `rect`, aspect preserved.
+
+    In a PDF the image is embedded at its own resolution (`interpolation="none"`: matplotlib's
+    vector backends then do not resample it to the figure's dpi), so that a wide drawing scaled
+    down to the page keeps its small print (port names) sharp under the reader's zoom.
+    """
     axes = figure.add_axes(rect)
-    axes.imshow(image, interpolation="antialiased")
+    axes.imshow(image, interpolation="none")
     axes.set_axis_off()
     return axes
 

@@ -754,3 +754,31 @@ def test_singularity_section_shows_the_saved_study_and_the_contact_loss_runs(tmp
         metrics = json.loads((folder / "metrics.json").read_text())
         assert f"{metrics['force_direction_speed_max']:.3f}" in runs, label
         assert f"{metrics['force_measured_max']:.1f}" in runs, label
+
+
+@pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz's dot is not on PATH (.ci/run installs it with apt)")
+def test_graphviz_drawing_is_embedded_at_its_own_resolution(tmp_path):
+    """With dot on PATH the overview page shows Graphviz's drawing, port names included, and the
+    PDF holds its pixels unresampled (the drawing is about 3x wider than the page: resampled to
+    the figure's 100 dpi its 3.5-point port names would not survive a zoom)."""
+    from matplotlib.backends.backend_pdf import PdfPages
+    from matplotlib.figure import Figure
+
+    from reports.diagram_drawing import render_graphviz
+    from reports.runs import ScenarioRun
+    from reports.sections.scenario import diagram_drawing
+
+    scenario = load_scenario("puma_free_motion")
+    run = ScenarioRun(label="puma_free_motion", scenario=scenario, log={}, metrics={}, out_dir=tmp_path)
+    diagram = run.model.diagram
+    source = diagram.GetGraphvizString(max_depth=1)
+    for port in ("estimated_state", "operational_model", "desired_motion", "generalized_force"):
+        assert port in source, port  # Graphviz draws every port with its name
+    image = render_graphviz(diagram, dot=shutil.which("dot"), max_depth=1)
+    figure = Figure(figsize=(11.69, 8.27))
+    caption = diagram_drawing(figure, run, rect=(0.05, 0.1, 0.9, 0.5))
+    assert caption.startswith("The Diagram built from scenario.yaml, drawn by Graphviz dot")
+    with PdfPages(tmp_path / "page.pdf") as pdf:
+        pdf.savefig(figure)
+    widths = [int(w) for w in re.findall(rb"/Width (\d+)", (tmp_path / "page.pdf").read_bytes())]
+    assert image.shape[1] in widths, (image.shape, widths)
