@@ -17,7 +17,7 @@ import numpy as np
 from matplotlib.image import imread
 from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
 
-GRAPHVIZ_DPI = 150
+GRAPHVIZ_DPI = 100  # port names ~13 px tall: sharp under zoom, as the PDF holds the pixels (add_image)
 GRAPHVIZ_TIMEOUT = 60.0  # s; a diagram of a few dozen systems renders in well under a second
 
 

@@ -7,6 +7,7 @@ only (no LaTeX, no mathtext): the report must render wherever matplotlib does.
 
 from __future__ import annotations
 
+import functools
 import re
 import textwrap
 
@@ -91,10 +92,12 @@ TEXT_WIDTH_MARGIN = 1.04  # hinting at other resolutions, rounding
 _TEXT_MEASURE = None
 
 
+@functools.lru_cache(maxsize=65536)
 def text_width(text: str, *, fontsize: float, family: str = "sans-serif", weight: str = "normal") -> float:
     """The width of one line of `text` in points, as matplotlib lays it out, with a margin: Agg's
     metrics at 100 dpi (matplotlib's default), whose hinting makes text up to about 2 % wider than
-    its size in points; the PDF backend uses the same fonts unhinted."""
+    its size in points; the PDF backend uses the same fonts unhinted. Cached: tables measure the
+    same prefixes again while they wrap."""
     global _TEXT_MEASURE
     if _TEXT_MEASURE is None:
         from matplotlib.backends.backend_agg import RendererAgg

@@ -254,7 +254,7 @@ def test_report_simulates_its_runs_on_the_cluster_with_the_serial_results(
     pages = [page.extract_text() for page in PdfReader(path).pages]
     for number, text in enumerate(pages, start=1):
         assert text.rstrip().endswith(f"page {number}"), text[-80:]
-    assert "1. puma_free_motion" in pages[1] and "2. Two-level architecture" in pages[5]
+    assert "1. puma_free_motion" in pages[1] and "2. Two-level architecture" in pages[6]
     folders = sorted(p.parent.relative_to(tmp_path) for p in tmp_path.rglob("metrics.json"))
     assert len(folders) == 5  # the scenario and the rate study's four estimator rates
     # The serial sweep's v0000 is the scenario as shipped (kp 400, kv 40) at the same duration:
