@@ -6,10 +6,11 @@ machine that has its folder: the built-in report (`opspace report`) reads back t
 just written, `opspace report RUN_DIR...` the folders a user gives, and both draw the same pages.
 
 What a page needs of the controller's model (joint limits, effort limits, the singularity bound,
-the dextrous joints, the allocator's kinematics) `RunModel` derives from the saved scenario with
-the functions the builder uses (`make_controller_plant`, `OperationalFrames`,
-`specification_matrices`, ...). The operational frames' rows and Ω need only the scenario, so the
-tracking pages draw even where the robots' files are gone; what needs the model says so then.
+the dextrous joints, the allocator's kinematics) `RunModel` derives from the saved scenario as the
+builder does (`make_controller_plant`, `diagrams.builder.controller_systems`: the systems
+constructed, in no Diagram). The operational frames' rows and Ω need only the scenario
+(`specification_matrices`, as the servo forms them), so the tracking pages draw even where the
+robots' files are gone; what needs the model says so then.
 """
 
 from __future__ import annotations
@@ -20,10 +21,10 @@ import json
 import pathlib
 
 import numpy as np
-from pydrake.math import RollPitchYaw
 
+from diagrams.builder import build_diagram, controller_systems, operational_frames, task_frames
 from diagrams.scenario import Scenario, load_scenario
-from systems.operational_frames import OperationalFrameConfig, OperationalFrames
+from systems.operational_frames import OperationalFrameConfig
 from systems.operational_space import SPATIAL_DIRECTIONS, direction_indices, frame_rotation, specification_matrices
 
 RUN_FILES = ("scenario.yaml", "log.npz", "metrics.json")
@@ -31,32 +32,9 @@ RUN_FILES = ("scenario.yaml", "log.npz", "metrics.json")
 REQUIRED_LOG_ARRAYS = ("time", "q", "tau", "p_desired", "p_measured")
 
 
-def servo_frame_configs(scenario: Scenario) -> list[OperationalFrameConfig]:
-    """The servo's operational frames: the scenario's, or for a held object its point O through
-    each grasp (one frame per effector, the object's directions), in the builder's order."""
-    held = scenario.object
-    if held is None:
-        return list(scenario.operational_frames)
-    frames = []
-    for grasp in held.grasps:
-        X_FO = grasp.X_FO.GetDeterministicValue()
-        frames.append(
-            OperationalFrameConfig(
-                frame=grasp.frame,
-                model_instance=grasp.robot,
-                offset=list(X_FO.translation()),
-                rpy=list(RollPitchYaw(X_FO.rotation()).vector()),
-                directions=list(held.directions),
-            )
-        )
-    return frames
-
-
 def tasks_of_frames(scenario: Scenario) -> list:
     """The servo task of each task frame (one task entry may serve every frame)."""
-    tasks = scenario.servo.tasks
-    count = 1 if scenario.object is not None else len(scenario.operational_frames)
-    return tasks * count if len(tasks) == 1 else list(tasks[:count])
+    return scenario.servo.tasks_of_frames(len(task_frames(scenario)))
 
 
 class FrameRows:
@@ -81,15 +59,15 @@ class RunModel:
 
     It offers what `diagrams.run.motion_position_errors` and `rotation_errors` ask of a servo
     (`operational_frames`, `task_frame_count`, `specification()`), from the scenario alone; the
-    rest (`controller_plant`, `torque_limits`, `singularity_bound`, `dextrous`, `allocator`,
-    `diagram`) is built on first use from the robots' files the scenario names, and raises
-    ValueError where they cannot be loaded.
+    rest (`controller_plant`, the `controller`'s systems and what they tell: `torque_limits`,
+    `singularity_bound`, `dextrous`, `allocator`; the `diagram`) is built on first use from the
+    robots' files the scenario names, and raises where they cannot be loaded.
     """
 
     def __init__(self, scenario: Scenario):
         self.scenario = scenario
         self.augmented_object = scenario.object is not None
-        self.frame_configs = servo_frame_configs(scenario)
+        self.frame_configs = operational_frames(scenario)
         self.operational_frames = FrameRows(self.frame_configs)
         self.task_frame_count = 1 if self.augmented_object else self.operational_frames.num_frames
         m = self.operational_frames.slices[self.task_frame_count - 1].stop
@@ -113,46 +91,36 @@ class RunModel:
         return make_controller_plant(self.scenario.robots, model_error=self.scenario.controller_model)
 
     @functools.cached_property
+    def controller(self):
+        """The controller's systems (estimator, servo, dextrous section, allocator) constructed
+        from the saved scenario on `controller_plant`, as the builder constructs them
+        (`diagrams.builder.controller_systems`); in no Diagram, never simulated."""
+        return controller_systems(self.scenario, self.controller_plant)
+
+    @property
     def torque_limits(self) -> tuple[np.ndarray, np.ndarray]:
         """(lower, upper) effort limit per generalized velocity (±inf where unactuated)."""
-        from systems.joints import joint_effort_limits
+        return self.controller.servo.torque_limits
 
-        lower, upper, _ = joint_effort_limits(self.controller_plant)
-        return lower, upper
-
-    @functools.cached_property
+    @property
     def singularity_bound(self) -> tuple[float, float]:
         """(M_max in kg, L in m) of the estimator's singularity bound."""
-        from systems.estimator import singularity_bound
+        estimator = self.controller.estimator
+        return estimator.max_effective_inertia, estimator.characteristic_length
 
-        frames = OperationalFrames(self.controller_plant, self.frame_configs)
-        return singularity_bound(self.controller_plant, frames, self.scenario.estimator)
-
-    @functools.cached_property
+    @property
     def dextrous(self):
-        """A DextrousNullSpace of the scenario's `dextrous` section (its joints and centre), or None."""
-        if self.scenario.dextrous is None:
-            return None
-        from systems.dextrous_null_space import DextrousNullSpace
+        """The DextrousNullSpace of the scenario's `dextrous` section (its joints and centre), or None."""
+        return self.controller.dextrous
 
-        return DextrousNullSpace(plant=self.controller_plant, config=self.scenario.dextrous)
-
-    @functools.cached_property
+    @property
     def allocator(self):
-        """An AugmentedObjectAllocator set up as the run's (its kinematics and QP), or None."""
-        if self.scenario.allocator is None or self.scenario.object is None:
-            return None
-        from systems.allocator import AugmentedObjectAllocator
-
-        return AugmentedObjectAllocator(
-            plant=self.controller_plant, frames=self.frame_configs, config=self.scenario.allocator
-        )
+        """The AugmentedObjectAllocator set up as the run's (its kinematics and QP), or None."""
+        return self.controller.allocator
 
     @functools.cached_property
     def diagram(self):
         """The scenario's Diagram, built again from the saved scenario: for the block drawing only."""
-        from diagrams.builder import build_diagram
-
         return build_diagram(scenario=self.scenario).diagram
 
 

@@ -135,6 +135,7 @@ def test_pages_from_a_copied_run_folder_need_no_built_systems(tmp_path, monkeypa
     import sys
 
     import diagrams.builder
+    import reports.runs
     from reports.runs import read_run
     from reports.sections import scenario as pages
 
@@ -158,6 +159,7 @@ def test_pages_from_a_copied_run_folder_need_no_built_systems(tmp_path, monkeypa
         raise AssertionError("a page built the run's systems")
 
     monkeypatch.setattr(diagrams.builder, "build_diagram", no_build)
+    monkeypatch.setattr(reports.runs, "build_diagram", no_build)
     run = read_run(tmp_path / "copy")
     metrics, log = run.metrics, run.log
 
@@ -233,3 +235,25 @@ def test_metric_tables_are_not_clipped(tmp_path, capsys):
                 checked += 1
     metrics = json.loads((run / "metrics.json").read_text())
     assert checked == 5 * (len(metrics) + 1)  # every cell of the header and of each metric's row
+
+
+def test_the_saved_scenario_gives_the_servo_s_directions_and_specification():
+    """The tracking pages' rows and Ω, derived from a scenario alone (no plant), are the servo's:
+    the servo the builder constructs from the same scenario, on every built-in scenario."""
+    from diagrams.builder import controller_systems
+    from diagrams.robot import make_controller_plant
+    from diagrams.scenario import builtin_scenarios, load_scenario
+    from reports.runs import RunModel
+
+    for name in builtin_scenarios():
+        scenario = load_scenario(name)
+        model = RunModel(scenario)
+        servo = controller_systems(scenario, make_controller_plant(scenario.robots)).servo
+        assert model.task_frame_count == servo.task_frame_count, name
+        assert model.augmented_object == servo.augmented_object, name
+        for k in range(servo.operational_frames.num_frames):
+            np.testing.assert_array_equal(model.operational_frames.rows(k), servo.operational_frames.rows(k))
+            assert model.operational_frames.slices[k] == servo.operational_frames.slices[k], name
+        # The same function on the same task-frame rotations: equal to rounding.
+        for ours, theirs in zip(model.specification(), servo.specification()):
+            np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-15, err_msg=name)
