@@ -1,7 +1,7 @@
 """The report page of a sweep, `sweep_report.pdf`: distributions of its metrics and its worst cases.
 
 Drawn from the sweep's saved results only (sweep.yaml and sweep.csv), so it can be redrawn from
-any sweep folder: `python -m reports.sweep_page DIR`.
+any sweep folder: `python -m opspace.reports.sweep_page DIR`.
 """
 
 from __future__ import annotations
@@ -16,8 +16,8 @@ import numpy as np
 from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
 
-from diagrams.sweep import SWEEP_RESOLVED, SWEEP_TABLE, load_resolved_sweep, read_sweep_table
-from reports.pages import (
+from opspace.diagrams.sweep import SWEEP_RESOLVED, SWEEP_TABLE, load_resolved_sweep, read_sweep_table
+from opspace.reports.pages import (
     BODY_BOTTOM,
     BODY_TOP,
     MARGIN_LEFT,
@@ -73,7 +73,7 @@ def worst_cases(rows: list[dict], metrics: list[str]) -> list[tuple[str, dict, f
 
 
 def _display(metric: str):
-    from reports.report import METRIC_UNITS
+    from opspace.reports.report import METRIC_UNITS
 
     if metric in METRIC_UNITS:
         _, scale, unit, meaning = METRIC_UNITS[metric]

@@ -6,10 +6,10 @@ import math
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from systems.force_allocation import AllocationStatus, InternalWrenchMap, MinimumEffortQP, effort_weights
-from systems.joints import joint_effort_limits
-from systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
-from systems.operational_space import SPATIAL_DIRECTIONS
+from opspace.systems.force_allocation import AllocationStatus, InternalWrenchMap, MinimumEffortQP, effort_weights
+from opspace.systems.joints import joint_effort_limits
+from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
+from opspace.systems.operational_space import SPATIAL_DIRECTIONS
 
 # Values of the `status` output.
 STATUS_EXACT = 0
