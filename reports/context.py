@@ -10,9 +10,9 @@ from collections.abc import Callable, Iterable, Sequence
 
 from matplotlib.figure import Figure
 
-from diagrams.run import run_scenario
-from diagrams.scenario import load_scenario
-from reports.runs import ScenarioRun, read_run
+from opspace.diagrams.run import run_scenario
+from opspace.diagrams.scenario import load_scenario
+from opspace.reports.runs import ScenarioRun, read_run
 
 
 @dataclasses.dataclass

@@ -34,16 +34,16 @@ from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
 from pydrake.common.yaml import yaml_dump_typed
 
-from diagrams.scenario import builtin_scenarios, load_scenario
-from reports import robustness_study
-from reports.context import ReportContext, Section, SectionBuilder
-from reports.pages import stamp_footer
-from reports.parallel_pages import shares_file_system, write_report_on_engine
-from reports.runs import ScenarioRun, read_run
-from reports.sections.common import METRIC_UNITS, metric_rows
-from reports.sections.held_object import held_object_scenario_names, held_object_sections
-from reports.sections.rate_study import RATE_STUDY_ESTIMATOR_RATES, rate_study_runs, rate_study_sections
-from reports.sections.redundancy import (
+from opspace.diagrams.scenario import builtin_scenarios, load_scenario
+from opspace.reports import robustness_study
+from opspace.reports.context import ReportContext, Section, SectionBuilder
+from opspace.reports.pages import stamp_footer
+from opspace.reports.parallel_pages import shares_file_system, write_report_on_engine
+from opspace.reports.runs import ScenarioRun, read_run
+from opspace.reports.sections.common import METRIC_UNITS, metric_rows
+from opspace.reports.sections.held_object import held_object_scenario_names, held_object_sections
+from opspace.reports.sections.rate_study import RATE_STUDY_ESTIMATOR_RATES, rate_study_runs, rate_study_sections
+from opspace.reports.sections.redundancy import (
     REDUNDANCY_DIR,
     REDUNDANCY_METRICS,
     REDUNDANCY_THEOREM1_SEED,
@@ -51,11 +51,11 @@ from reports.sections.redundancy import (
     dextrous_scenario_names,
     redundancy_sections,
 )
-from reports.sections.robustness import robustness_sections
-from reports.sections.scenario import scenario_sections
-from reports.sections.singularity import CONTACT_LOSS_RUNS, contact_loss_runs, singularity_sections
-from reports.sections.title import REPORT_TITLE, title_page
-from reports.sections.trees import tree_models, tree_sections
+from opspace.reports.sections.robustness import robustness_sections
+from opspace.reports.sections.scenario import scenario_sections
+from opspace.reports.sections.singularity import CONTACT_LOSS_RUNS, contact_loss_runs, singularity_sections
+from opspace.reports.sections.title import REPORT_TITLE, title_page
+from opspace.reports.sections.trees import tree_models, tree_sections
 
 REPORT_FILE = "opspace_report.pdf"
 
@@ -119,7 +119,7 @@ def simulate_planned_runs(context: ReportContext, client) -> None:
     """Simulates the planned runs at once on a Dask client's workers (diagrams.sweep.map_runs);
     `context.run` then reads them from their folders. A run that fails there is left to
     `context.run`, which simulates it in this process and raises its error as before."""
-    from diagrams.sweep import RunTask, map_runs
+    from opspace.diagrams.sweep import RunTask, map_runs
 
     tasks, keys = [], {}
     for name, overrides, subdir in planned_runs(context):

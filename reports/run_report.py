@@ -18,9 +18,9 @@ from collections.abc import Sequence
 
 from matplotlib.backends.backend_pdf import PdfPages
 
-from reports.pages import stamp_footer
-from reports.runs import read_run
-from reports.sections.scenario import run_pages
+from opspace.reports.pages import stamp_footer
+from opspace.reports.runs import read_run
+from opspace.reports.sections.scenario import run_pages
 
 RUN_REPORT_FILE = "opspace_runs_report.pdf"
 

@@ -22,10 +22,15 @@ import pathlib
 
 import numpy as np
 
-from diagrams.builder import build_diagram, controller_systems, operational_frames, task_frames
-from diagrams.scenario import Scenario, load_scenario
-from systems.operational_frames import OperationalFrameConfig
-from systems.operational_space import SPATIAL_DIRECTIONS, direction_indices, frame_rotation, specification_matrices
+from opspace.diagrams.builder import build_diagram, controller_systems, operational_frames, task_frames
+from opspace.diagrams.scenario import Scenario, load_scenario
+from opspace.systems.operational_frames import OperationalFrameConfig
+from opspace.systems.operational_space import (
+    SPATIAL_DIRECTIONS,
+    direction_indices,
+    frame_rotation,
+    specification_matrices,
+)
 
 RUN_FILES = ("scenario.yaml", "log.npz", "metrics.json")
 # Arrays every page relies on (a log written by `opspace run` has them all).
@@ -86,7 +91,7 @@ class RunModel:
     @functools.cached_property
     def controller_plant(self):
         """The controller's model of the robots, as the run built it (its model errors included)."""
-        from diagrams.robot import make_controller_plant
+        from opspace.diagrams.robot import make_controller_plant
 
         return make_controller_plant(self.scenario.robots, model_error=self.scenario.controller_model)
 

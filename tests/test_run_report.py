@@ -9,8 +9,8 @@ import zlib
 import numpy as np
 import pytest
 
-from diagrams import cli
-from reports.run_report import RUN_REPORT_FILE
+from opspace.diagrams import cli
+from opspace.reports.run_report import RUN_REPORT_FILE
 
 INERTIA = '<inertial><mass value="{m}"/><inertia ixx="{i}" iyy="{i}" izz="{i}" ixy="0" ixz="0" iyz="0"/></inertial>'
 # A robot this repository does not ship: a 3-DoF arm written here, without transmissions.
@@ -134,10 +134,10 @@ def test_pages_from_a_copied_run_folder_need_no_built_systems(tmp_path, monkeypa
     import subprocess
     import sys
 
-    import diagrams.builder
-    import reports.runs
-    from reports.runs import read_run
-    from reports.sections import scenario as pages
+    import opspace.diagrams.builder
+    import opspace.reports.runs
+    from opspace.reports.runs import read_run
+    from opspace.reports.sections import scenario as pages
 
     models = tmp_path / "my_description"
     models.mkdir()
@@ -146,7 +146,7 @@ def test_pages_from_a_copied_run_folder_need_no_built_systems(tmp_path, monkeypa
     command = [
         sys.executable,
         "-m",
-        "diagrams.cli",
+        "opspace.diagrams.cli",
         "run",
         str(tmp_path / "my_arm.yaml"),
         "--out",
@@ -158,8 +158,8 @@ def test_pages_from_a_copied_run_folder_need_no_built_systems(tmp_path, monkeypa
     def no_build(*args, **kwargs):
         raise AssertionError("a page built the run's systems")
 
-    monkeypatch.setattr(diagrams.builder, "build_diagram", no_build)
-    monkeypatch.setattr(reports.runs, "build_diagram", no_build)
+    monkeypatch.setattr(opspace.diagrams.builder, "build_diagram", no_build)
+    monkeypatch.setattr(opspace.reports.runs, "build_diagram", no_build)
     run = read_run(tmp_path / "copy")
     metrics, log = run.metrics, run.log
 
@@ -211,8 +211,8 @@ def test_metric_tables_are_not_clipped(tmp_path, capsys):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.table import Table
 
-    from reports.runs import read_run
-    from reports.sections import scenario as pages
+    from opspace.reports.runs import read_run
+    from opspace.reports.sections import scenario as pages
 
     run, _ = make_run(tmp_path, capsys)
     figures = list(pages.metrics_pages(read_run(run), 1))
@@ -240,10 +240,10 @@ def test_metric_tables_are_not_clipped(tmp_path, capsys):
 def test_the_saved_scenario_gives_the_servo_s_directions_and_specification():
     """The tracking pages' rows and Ω, derived from a scenario alone (no plant), are the servo's:
     the servo the builder constructs from the same scenario, on every built-in scenario."""
-    from diagrams.builder import controller_systems
-    from diagrams.robot import make_controller_plant
-    from diagrams.scenario import builtin_scenarios, load_scenario
-    from reports.runs import RunModel
+    from opspace.diagrams.builder import controller_systems
+    from opspace.diagrams.robot import make_controller_plant
+    from opspace.diagrams.scenario import builtin_scenarios, load_scenario
+    from opspace.reports.runs import RunModel
 
     for name in builtin_scenarios():
         scenario = load_scenario(name)

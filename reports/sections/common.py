@@ -8,11 +8,11 @@ import math
 
 import numpy as np
 
-from diagrams.log_columns import coordinate_names
-from diagrams.run import motion_position_errors
-from diagrams.scenario import Scenario
-from reports.runs import ScenarioRun, tasks_of_frames
-from systems.operational_space import SPATIAL_DIRECTIONS, frame_rotation, spatial_rotation
+from opspace.diagrams.log_columns import coordinate_names
+from opspace.diagrams.run import motion_position_errors
+from opspace.diagrams.scenario import Scenario
+from opspace.reports.runs import ScenarioRun, tasks_of_frames
+from opspace.systems.operational_space import SPATIAL_DIRECTIONS, frame_rotation, spatial_rotation
 
 # The metrics table: its columns and their relative widths.
 METRIC_COLUMNS = ["metric", "metrics.json value", "SI unit", "readable", "meaning"]

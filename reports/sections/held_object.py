@@ -8,10 +8,10 @@ from collections.abc import Iterable
 import numpy as np
 from matplotlib.figure import Figure
 
-from diagrams.run import rotation_errors
-from diagrams.scenario import Scenario, load_scenario
-from reports.context import ReportContext, Section
-from reports.held_object_study import (
+from opspace.diagrams.run import rotation_errors
+from opspace.diagrams.scenario import Scenario, load_scenario
+from opspace.reports.context import ReportContext, Section
+from opspace.reports.held_object_study import (
     ALLOCATIONS,
     BOUND_TOLERANCE,
     allocation_statistics,
@@ -19,7 +19,7 @@ from reports.held_object_study import (
     measured_internal_wrenches,
     solve_times,
 )
-from reports.pages import (
+from opspace.reports.pages import (
     BODY_SIZE,
     BODY_TOP,
     MARGIN_LEFT,
@@ -32,8 +32,8 @@ from reports.pages import (
     new_page,
     wrap,
 )
-from reports.runs import ScenarioRun
-from reports.sections.common import (
+from opspace.reports.runs import ScenarioRun
+from opspace.reports.sections.common import (
     METRIC_COLUMNS,
     METRIC_WIDTHS,
     column_labels,
@@ -41,7 +41,7 @@ from reports.sections.common import (
     metric_rows,
     motion_position_error,
 )
-from reports.sections.title import machine
+from opspace.reports.sections.title import machine
 
 HELD_OBJECT_TITLE = "Several arms on one object"
 # Measured internal wrenches are compared with the commanded ones from this time on: the welds

@@ -7,8 +7,8 @@ from collections.abc import Iterable
 import numpy as np
 from matplotlib.figure import Figure
 
-from reports.context import ReportContext, Section
-from reports.pages import (
+from opspace.reports.context import ReportContext, Section
+from opspace.reports.pages import (
     BODY_BOTTOM,
     BODY_SIZE,
     MARGIN_LEFT,
@@ -19,7 +19,7 @@ from reports.pages import (
     new_page,
     wrap,
 )
-from reports.sections.common import motion_position_error, readable_metric
+from opspace.reports.sections.common import motion_position_error, readable_metric
 
 # The two-level architecture study: puma_free_motion at a fixed servo rate, estimator rates below.
 RATE_STUDY_SCENARIO = "puma_free_motion"

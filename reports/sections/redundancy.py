@@ -11,17 +11,17 @@ from collections.abc import Iterable
 import numpy as np
 from matplotlib.figure import Figure
 
-from diagrams.run import dextrous_joint_metrics
-from diagrams.scenario import load_scenario
-from reports.context import ReportContext, Section
-from reports.inertia_study import (
+from opspace.diagrams.run import dextrous_joint_metrics
+from opspace.diagrams.scenario import load_scenario
+from opspace.reports.context import ReportContext, Section
+from opspace.reports.inertia_study import (
     MACRO_MICRO_MODELS,
     MIN_SINGULAR_VALUE,
     WITHIN_BOUNDS_RTOL,
     theorem1_study,
     within_bounds,
 )
-from reports.pages import (
+from opspace.reports.pages import (
     BODY_SIZE,
     MARGIN_LEFT,
     MARGIN_RIGHT,
@@ -32,8 +32,8 @@ from reports.pages import (
     new_page,
     wrap,
 )
-from reports.runs import ScenarioRun
-from reports.sections.common import (
+from opspace.reports.runs import ScenarioRun
+from opspace.reports.sections.common import (
     METRIC_UNITS,
     column_labels,
     format_metric,

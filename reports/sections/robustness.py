@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from reports import robustness_study
-from reports.context import ReportContext, Section
+from opspace.reports import robustness_study
+from opspace.reports.context import ReportContext, Section
 
 
 def robustness_sections(context: ReportContext) -> list[Section]:

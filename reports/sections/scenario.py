@@ -15,10 +15,10 @@ from collections.abc import Iterable
 import numpy as np
 from matplotlib.figure import Figure
 
-from diagrams.scenario import load_scenario
-from reports.context import ReportContext, Section
-from reports.diagram_drawing import diagram_structure, draw_block_diagram, render_graphviz
-from reports.pages import (
+from opspace.diagrams.scenario import load_scenario
+from opspace.reports.context import ReportContext, Section
+from opspace.reports.diagram_drawing import diagram_structure, draw_block_diagram, render_graphviz
+from opspace.reports.pages import (
     BODY_BOTTOM,
     BODY_SIZE,
     BODY_TOP,
@@ -33,8 +33,8 @@ from reports.pages import (
     table_height,
     wrap,
 )
-from reports.runs import ScenarioRun, tasks_of_frames
-from reports.sections.common import (
+from opspace.reports.runs import ScenarioRun, tasks_of_frames
+from opspace.reports.sections.common import (
     METRIC_COLUMNS,
     METRIC_WIDTHS,
     column_labels,

@@ -7,9 +7,9 @@ from collections.abc import Iterable
 
 from matplotlib.figure import Figure
 
-from reports.context import ReportContext, Section
-from reports.pages import table_page, wrap
-from reports.singularity_study import (
+from opspace.reports.context import ReportContext, Section
+from opspace.reports.pages import table_page, wrap
+from opspace.reports.singularity_study import (
     CONTACT_LOSS_COLUMNS,
     CONTACT_LOSS_WIDTHS,
     SINGULARITY_TABLE_COLUMNS,

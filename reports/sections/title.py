@@ -11,8 +11,8 @@ import subprocess
 import numpy as np
 from matplotlib.figure import Figure
 
-from reports.context import ReportContext, Section
-from reports.pages import BODY_SIZE, PAGE_SIZE, SMALL_SIZE, add_text_block, line_width, wrap
+from opspace.reports.context import ReportContext, Section
+from opspace.reports.pages import BODY_SIZE, PAGE_SIZE, SMALL_SIZE, add_text_block, line_width, wrap
 
 REPORT_TITLE = "opspace — operational-space control in Drake"
 PAPER = (

@@ -10,10 +10,10 @@ from collections.abc import Iterable
 import numpy as np
 from matplotlib.figure import Figure
 
-from diagrams.run import motion_position_errors
-from diagrams.scenario import load_scenario
-from reports.context import ReportContext, Section
-from reports.pages import (
+from opspace.diagrams.run import motion_position_errors
+from opspace.diagrams.scenario import load_scenario
+from opspace.reports.context import ReportContext, Section
+from opspace.reports.pages import (
     BODY_BOTTOM,
     BODY_SIZE,
     BODY_TOP,
@@ -28,9 +28,9 @@ from reports.pages import (
     new_page,
     wrap,
 )
-from reports.runs import ScenarioRun
-from reports.sections.common import mark_key_poses
-from reports.tree_study import (
+from opspace.reports.runs import ScenarioRun
+from opspace.reports.sections.common import mark_key_poses
+from opspace.reports.tree_study import (
     TreeModel,
     draw_jacobian_blocks,
     draw_topology,
@@ -40,8 +40,8 @@ from reports.tree_study import (
     topology_legend_handles,
     tree_layout,
 )
-from systems.expression_graph import OperationCount
-from systems.symbolic_kinematics import TreeKinematicsAnalysis, analyze_tree_kinematics
+from opspace.systems.expression_graph import OperationCount
+from opspace.systems.symbolic_kinematics import TreeKinematicsAnalysis, analyze_tree_kinematics
 
 TREE_TITLE = "Tree-structure manipulators"
 TREE_SCENARIOS_PER_PAGE = 3  # tracking panels per page
