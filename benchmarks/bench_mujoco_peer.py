@@ -28,12 +28,16 @@ clipped to the effort limits. The desired motion is our `PoseTrajectory` sampled
 beforehand (ours serves it from a C++ source sampled at the ticks too).
 
 Timed, interleaved (P V P V ..., the variants' order rotated each repeat, fresh state each run):
-    peer:       the baseline, the loop above, every term every tick (as robosuite does);
+    peer:       the baseline, the loop above, every term every tick (as robosuite does: its
+                controller's update runs at every simulation step);
     variants:   ours as `opspace run` builds it (kernels on, the default), ours with the kernels
-                off, the peer with its model (A⁻¹, Λ, J̄, N_T) at our estimator's rate, and
-                Drake's C++ InverseDynamicsController on our plant (bench_single_arm.py's IDC run).
+                off; the peer written leaner (Λ by a solve and one inverse, no pinv's SVD), the
+                peer with its model (A⁻¹, Λ, J̄, N_T) at our estimator's rate (the two levels of
+                ours), both; Drake's C++ InverseDynamicsController on our plant tracking our run's
+                joint trajectory (bench_single_arm.py's IDC run).
 Each ratio is variant/peer real-time factor = (geometric mean of the peer walls just before and
-after) / the variant's wall. Each variant's tracking comes from its first timed run.
+after) / the variant's wall. Each variant's tracking comes from an untimed run of the same
+computation (ours: its `position_error_max` metric; the peer: the same, at its ticks).
 
 Needs MuJoCo: `pip install -e .[bench]` (pinned there).
 
@@ -290,9 +294,11 @@ class PeerController:
         kp, kv: 6 gains per frame ([ω; v] order), 1/s², 1/s.
         null_space_damping: k_vn of −N_T k_vn A v, 1/s.
         model_every: recompute A⁻¹, Λ, J̄, N_T every this many ticks (1: every tick, as robosuite).
+        lean: Λ by a solve and one inverse, Λ = (J (A⁻¹Jᵀ))⁻¹ with A⁻¹Jᵀ = solve(A, Jᵀ), instead of
+            robosuite's inv(A) and pinv (an SVD); the same Λ away from singularities.
     """
 
-    def __init__(self, peer: PeerModel, *, kp, kv, null_space_damping: float, model_every: int = 1):
+    def __init__(self, peer: PeerModel, *, kp, kv, null_space_damping: float, model_every: int = 1, lean: bool = False):
         self.peer = peer
         m, d = peer.model, peer.data
         self.n = m.nv
@@ -301,6 +307,7 @@ class PeerController:
         self.kv = np.tile(np.broadcast_to(np.asarray(kv, dtype=float), (6,)), self.k)
         self.k_vn = float(null_space_damping)
         self.model_every = int(model_every)
+        self.lean = bool(lean)
         self.M = np.zeros((self.n, self.n))
         self.J = np.zeros((6 * self.k, self.n))
         self.Jdot = np.zeros((6 * self.k, self.n))
@@ -339,11 +346,16 @@ class PeerController:
             error[rows] = np.concatenate([self._rotvec, desired[base + 9 : base + 12] - d.site_xpos[site]])
         if self._tick % self.model_every == 0:
             mujoco.mj_fullM(m, self.M, d.qM)
-            # robosuite's opspace_matrices (the coupled Λ: uncouple_pos_ori=False).
-            M_inv = np.linalg.inv(self.M)
-            Lambda_inv = J @ M_inv @ J.T
-            self.Lambda = np.linalg.pinv(Lambda_inv)
-            Jbar = M_inv @ J.T @ self.Lambda
+            if self.lean:
+                M_inv_JT = np.linalg.solve(self.M, J.T)
+                self.Lambda = np.linalg.inv(J @ M_inv_JT)
+                Jbar = M_inv_JT @ self.Lambda
+            else:
+                # robosuite's opspace_matrices (the coupled Λ: uncouple_pos_ori=False).
+                M_inv = np.linalg.inv(self.M)
+                Lambda_inv = J @ M_inv @ J.T
+                self.Lambda = np.linalg.pinv(Lambda_inv)
+                Jbar = M_inv @ J.T @ self.Lambda
             self.N_T = np.eye(self.n) - J.T @ Jbar.T
             self.N_T_A = self.N_T @ self.M
         self._tick += 1
@@ -387,7 +399,7 @@ def run_peer(peer: PeerModel, controller: PeerController, table, q0, *, log: boo
     return wall, (np.array(positions) if log else None)
 
 
-def make_peer(scenario, controller_plant=None, *, model_every: int = 1):
+def make_peer(scenario, controller_plant=None, *, model_every: int = 1, lean: bool = False):
     """(PeerModel, PeerController, desired table, q0) for a scenario of full-pose frames."""
     if controller_plant is None:
         controller_plant = make_controller_plant(scenario.robots)
@@ -402,6 +414,7 @@ def make_peer(scenario, controller_plant=None, *, model_every: int = 1):
         kv=task.kv,
         null_space_damping=scenario.servo.null_space_damping,
         model_every=model_every,
+        lean=lean,
     )
     if not math.isclose(scenario.servo.rate * scenario.plant.time_step, 1.0, rel_tol=1e-9):
         raise ValueError("the peer ticks at every plant step: servo.rate must be 1 / plant.time_step")
@@ -424,8 +437,12 @@ def run(scenario_name, overrides, repeats: int) -> dict:
     estimator_ticks = max(1, int(round(scenario.servo.rate / scenario.estimator.rate)))
     peers = {
         "peer": make_peer(scenario, built.controller_plant),
+        "peer, lean numpy (solve and inv, no pinv)": make_peer(scenario, built.controller_plant, lean=True),
         f"peer, model at {scenario.estimator.rate:g} Hz": make_peer(
             scenario, built.controller_plant, model_every=estimator_ticks
+        ),
+        f"peer, lean, model at {scenario.estimator.rate:g} Hz": make_peer(
+            scenario, built.controller_plant, model_every=estimator_ticks, lean=True
         ),
     }
     ours = {

@@ -122,7 +122,8 @@ def build_idc(scenario, trajectory):
 def plant_step(built, states):
     """One discrete step of the built diagram's simulated plant at a new state per call."""
     plant = built.plant
-    context = plant.CreateDefaultContext()
+    root = built.diagram.CreateDefaultContext()  # the plant's geometry query needs its SceneGraph
+    context = plant.GetMyMutableContextFromRoot(root)
     state = plant.AllocateContext().get_mutable_state()
     discrete_values = plant.AllocateDiscreteVariables()
     cycle = {"k": 0}
@@ -142,7 +143,7 @@ def plant_step(built, states):
     for step in (unrestricted_step, discrete_step):
         before = states[(cycle["k"] + 1) % len(states)]
         if not np.array_equal(step(), before):
-            return step, context
+            return step, root
     raise RuntimeError("neither forced update of the plant steps it")
 
 

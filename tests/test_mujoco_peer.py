@@ -137,12 +137,13 @@ def test_peer_step_is_drakes_semi_implicit_euler_step(bench):
         np.testing.assert_allclose(peer.to_drake(peer.data.qpos), q_next, rtol=0, atol=TOLERANCE)
 
 
-def test_peer_controller_applies_its_law_with_drakes_terms(bench):
+@pytest.mark.parametrize("lean", [False, True], ids=["robosuite", "lean"])
+def test_peer_controller_applies_its_law_with_drakes_terms(bench, lean):
     """The peer's first ticks of puma_free_motion: Γ = Jᵀ Λ (F* − J̇v) + b + g − N_T k_vn A v, each
     term from Drake (Λ = (J A⁻¹ Jᵀ)⁻¹ by a solve, not the peer's pinv), at the state MuJoCo reached."""
     scenario = load_scenario("puma_free_motion")
     plant = make_controller_plant(scenario.robots)
-    peer, controller, table, q0 = bench.make_peer(scenario, plant)
+    peer, controller, table, q0 = bench.make_peer(scenario, plant, lean=lean)
     frames = OperationalFrames(plant, scenario.operational_frames)
     task = scenario.servo.tasks[0]
     kp, kv, k_vn = task.kp[0], task.kv[0], scenario.servo.null_space_damping
