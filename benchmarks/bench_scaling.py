@@ -9,11 +9,11 @@ Models (each a scenario as `opspace run` builds it, the compiled kernels on, the
     n = 16:  torso_bimanual (a torso with two iiwa arms, two 6-D frames, a posture task);
     arms:    2 and 3 PUMAs, built here from puma_free_motion: the same robot, trajectory and gains
              per arm, the arms 2 m apart along y (each key pose moved with its arm), one
-             controller for all (n = 12, 18; one 6-D frame per arm, each arm's wrist sensor).
+             controller for all (n = 12, 18; one 6-D frame per arm).
 
 Whole run (the real-time factor, as bench_single_arm.py): ours, then Drake's
-`InverseDynamicsController` on the same controller plant (every robot of the scenario, the same
-simulated plant, the states gathered and the torques split as our builder does), kp = the servo's
+`InverseDynamicsController` on the same controller plant (every robot of the scenario) and the
+same simulated station as ours (`AddSimulatedStation`), kp = the servo's
 kp, kd = its kv, tracking the joint trajectory our run logged. Per repeat, every model in turn
 (rotated): IDC, ours, IDC; ratio ours/IDC RTF = (geometric mean of the two IDC walls) / our wall.
 "ours / ours 1 PUMA" is our wall per simulated second over the n = 6 run's of the same repeat.
@@ -44,7 +44,7 @@ from pydrake.systems.controllers import InverseDynamicsController
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer, LogVectorOutput, TrajectorySource
 
-from diagrams.builder import _add_models, _connect_actuation, _state_selector, build_diagram, operational_frames
+from diagrams.builder import AddSimulatedStation, build_diagram, operational_frames
 from diagrams.robot import make_controller_plant
 from diagrams.scenario import load_scenario, validate_scenario
 
@@ -93,10 +93,10 @@ def models(duration: float | None):
 
 
 def build_idc(scenario, trajectory):
-    """The scenario's simulated plant under one C++ InverseDynamicsController for all its robots."""
+    """The scenario's simulated station under one C++ InverseDynamicsController for all its robots."""
     builder = DiagramBuilder()
-    plant, robots, _ = _add_models(builder, scenario)
     controller_plant = make_controller_plant(scenario.robots)
+    station = AddSimulatedStation(builder, scenario, controller_plant=controller_plant)
     n = controller_plant.num_velocities()
     task = scenario.servo.tasks[0]
     kp, kd = joint_gains(task.kp, "kp"), joint_gains(task.kv, "kv")
@@ -110,11 +110,10 @@ def build_idc(scenario, trajectory):
     builder.Connect(source.get_output_port(), split.get_input_port())
     builder.Connect(split.get_output_port(0), controller.get_input_port_desired_state())
     builder.Connect(split.get_output_port(1), controller.get_input_port_desired_acceleration())
-    state = _state_selector(builder, plant, robots, controller_plant, scenario)
-    builder.Connect(state, controller.get_input_port_estimated_state())
-    _connect_actuation(builder, plant, robots, controller_plant, scenario, controller.get_output_port_control())
+    builder.Connect(station.state, controller.get_input_port_estimated_state())
+    builder.Connect(controller.get_output_port_control(), station.generalized_force)
     period = scenario.logging.period or scenario.plant.time_step
-    logger = LogVectorOutput(state, builder, period)
+    logger = LogVectorOutput(station.state, builder, period)
     LogVectorOutput(controller.get_output_port_control(), builder, period)
     return builder.Build(), logger, controller_plant
 
