@@ -46,17 +46,17 @@ from pydrake.common.schema import Transform
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import MultibodyPlant
 
-from diagrams.robot import add_robot
-from diagrams.scenario import RobotConfig
-from systems.allocator import AugmentedObjectAllocator, AugmentedObjectAllocatorConfig
-from systems.force_allocation import (
+from opspace.diagrams.robot import add_robot
+from opspace.diagrams.scenario import RobotConfig
+from opspace.systems.allocator import AugmentedObjectAllocator, AugmentedObjectAllocatorConfig
+from opspace.systems.force_allocation import (
     AllocationStatus,
     MinimumEffortQP,
     effort_weights,
     internal_wrench_matrix,
     minimum_effort_wrenches,
 )
-from systems.operational_frames import OperationalFrameConfig, OperationalFrames
+from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from bench_single_arm import spread, write_report  # noqa: E402

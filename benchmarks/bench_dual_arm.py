@@ -4,7 +4,7 @@ The machine these run on is shared and noisy, so every timing is reported as a r
 baseline measured in the same process, interleaved with it (A B A B ...), over several repeats: the
 median ratio and its spread (min, max). Absolute timings are printed for information only.
 
-Baseline (IDC run): the scenario's own simulated plant, built by `diagrams.builder.AddScenarioPlant`
+Baseline (IDC run): the scenario's own simulated plant, built by `opspace.diagrams.builder.AddScenarioPlant`
 (the plant config, both robots, the object and its weld constraints, directives), simulated for
 the scenario's duration with a state and a torque logger at the scenario's logging period, under
 one C++ `InverseDynamicsController` per arm. Each runs on a single-arm controller plant
@@ -73,24 +73,24 @@ from pydrake.systems.controllers import InverseDynamicsController
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer, LogVectorOutput, MatrixGain, Multiplexer, TrajectorySource
 
-import diagrams.builder
-import systems.operational_space
-import systems.wrist_force_sensor
-from diagrams.builder import AddScenarioPlant, build_diagram, load_inertia
-from diagrams.robot import make_controller_plant, robot_instance
-from diagrams.run import collect_log, compute_metrics
-from diagrams.scenario import load_scenario
-from systems.allocator import AugmentedObjectAllocator
-from systems.estimator import DynamicParameterEstimator
-from systems.force_allocation import (
+import opspace.diagrams.builder
+import opspace.systems.operational_space
+import opspace.systems.wrist_force_sensor
+from opspace.diagrams.builder import AddScenarioPlant, build_diagram, load_inertia
+from opspace.diagrams.robot import make_controller_plant, robot_instance
+from opspace.diagrams.run import collect_log, compute_metrics
+from opspace.diagrams.scenario import load_scenario
+from opspace.systems.allocator import AugmentedObjectAllocator
+from opspace.systems.estimator import DynamicParameterEstimator
+from opspace.systems.force_allocation import (
     AllocationInfo,
     AllocationStatus,
     MinimumEffortQP,
     grasp_map,
     minimum_effort_wrenches,
 )
-from systems.servo import OperationalSpaceServo
-from systems.wrist_force_sensor import WristForceSensor
+from opspace.systems.servo import OperationalSpaceServo
+from opspace.systems.wrist_force_sensor import WristForceSensor
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from bench_single_arm import format_spread, joint_gains, joint_trajectory, spread, timed_advance  # noqa: E402
@@ -240,13 +240,13 @@ class FastPathAllocator(AugmentedObjectAllocator):
 
 @contextlib.contextmanager
 def fast_path_allocator():
-    """While active, diagrams.builder builds FastPathAllocator in place of AugmentedObjectAllocator."""
-    original = diagrams.builder.AugmentedObjectAllocator
-    diagrams.builder.AugmentedObjectAllocator = FastPathAllocator
+    """While active, opspace.diagrams.builder builds FastPathAllocator in place of AugmentedObjectAllocator."""
+    original = opspace.diagrams.builder.AugmentedObjectAllocator
+    opspace.diagrams.builder.AugmentedObjectAllocator = FastPathAllocator
     try:
         yield
     finally:
-        diagrams.builder.AugmentedObjectAllocator = original
+        opspace.diagrams.builder.AugmentedObjectAllocator = original
 
 
 def cross3(a, b, *args, **kwargs):
@@ -260,7 +260,7 @@ def cross3(a, b, *args, **kwargs):
 
 # The modules whose 3-vector cross products the "scalar_cross" prototype replaces, and the
 # namespace they then see as `np`: numpy's, with `cross` changed.
-SCALAR_CROSS_MODULES = (systems.operational_space, systems.wrist_force_sensor)
+SCALAR_CROSS_MODULES = (opspace.systems.operational_space, opspace.systems.wrist_force_sensor)
 NUMPY_WITH_SCALAR_CROSS = types.ModuleType("numpy_with_scalar_cross")
 NUMPY_WITH_SCALAR_CROSS.__dict__.update(np.__dict__)
 NUMPY_WITH_SCALAR_CROSS.cross = cross3
@@ -752,9 +752,9 @@ def run_per_call(scenario, rounds: int) -> dict:
     load = load_inertia(scenario, built.object_body)
     R = RotationMatrix(RollPitchYaw(0.2, -0.1, 0.3)).matrix()
     omega, acceleration, gravity = np.array([0.3, -0.2, 0.5]), np.arange(6.0), np.array([0.0, 0.0, -9.81])
-    benchmarks["load_wrench"] = lambda: systems.operational_space.load_wrench(load, R, omega, acceleration, gravity)
+    benchmarks["load_wrench"] = lambda: opspace.systems.operational_space.load_wrench(load, R, omega, acceleration, gravity)
     benchmarks["load_wrench, scalar cross"] = lambda: _with_scalar_cross(
-        systems.operational_space.load_wrench, load, R, omega, acceleration, gravity
+        opspace.systems.operational_space.load_wrench, load, R, omega, acceleration, gravity
     )
     names = list(benchmarks)
     counts = {}

@@ -38,13 +38,13 @@ from pydrake.common.schema import Transform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.controllers import InverseDynamicsController
 
-from diagrams.builder import operational_frames
-from diagrams.robot import make_controller_plant
-from diagrams.scenario import RobotConfig, load_scenario
-from systems.compiled_kernel import load_kernel
-from systems.operational_frames import OperationalFrameConfig, OperationalFrames
-from systems.operational_space import operational_space_model
-from systems.servo import OperationalSpaceServo
+from opspace.diagrams.builder import operational_frames
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.scenario import RobotConfig, load_scenario
+from opspace.systems.compiled_kernel import load_kernel
+from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames
+from opspace.systems.operational_space import operational_space_model
+from opspace.systems.servo import OperationalSpaceServo
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from bench_single_arm import spread, time_block, write_report  # noqa: E402

@@ -60,11 +60,11 @@ import pydrake
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.tree import BodyIndex, PrismaticJoint, RevoluteJoint, WeldJoint
 
-from diagrams.builder import build_diagram, initial_frame_poses, make_pose_trajectory, operational_frames
-from diagrams.robot import make_controller_plant
-from diagrams.run import collect_log, compute_metrics
-from diagrams.scenario import TrajectoryConfig, load_scenario
-from systems.operational_frames import resolve_frame
+from opspace.diagrams.builder import build_diagram, initial_frame_poses, make_pose_trajectory, operational_frames
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.run import collect_log, compute_metrics
+from opspace.diagrams.scenario import TrajectoryConfig, load_scenario
+from opspace.systems.operational_frames import resolve_frame
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from bench_single_arm import (  # noqa: E402

@@ -19,8 +19,8 @@ import platform
 import tempfile
 import time
 
-from diagrams.sweep import engine
-from reports.report import build_report
+from opspace.diagrams.sweep import engine
+from opspace.reports.report import build_report
 
 
 def main() -> None:

@@ -44,9 +44,9 @@ from pydrake.systems.controllers import InverseDynamicsController
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer, LogVectorOutput, TrajectorySource
 
-from diagrams.builder import AddSimulatedStation, build_diagram, operational_frames
-from diagrams.robot import make_controller_plant
-from diagrams.scenario import load_scenario, validate_scenario
+from opspace.diagrams.builder import AddSimulatedStation, build_diagram, operational_frames
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.scenario import load_scenario, validate_scenario
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 from bench_kernels import idc_eval, lone_servo_tick  # noqa: E402

@@ -42,12 +42,12 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer, LogVectorOutput, MatrixGain, TrajectorySource, ZeroOrderHold
 from pydrake.trajectories import PiecewisePolynomial
 
-from diagrams.builder import build_diagram
-from diagrams.robot import add_robot, apply_initial_positions, make_controller_plant, make_parser
-from diagrams.run import collect_log, compute_metrics
-from diagrams.scenario import load_scenario
-from systems.estimator import DynamicParameterEstimator
-from systems.servo import OperationalSpaceServo
+from opspace.diagrams.builder import build_diagram
+from opspace.diagrams.robot import add_robot, apply_initial_positions, make_controller_plant, make_parser
+from opspace.diagrams.run import collect_log, compute_metrics
+from opspace.diagrams.scenario import load_scenario
+from opspace.systems.estimator import DynamicParameterEstimator
+from opspace.systems.servo import OperationalSpaceServo
 
 # Estimator rates of the real-time-factor sweep, Hz; the scenario's own rate is added (first).
 ESTIMATOR_RATES = (1000.0, 200.0, 100.0, 50.0, 10.0)

@@ -34,8 +34,8 @@ from pydrake.systems.primitives import (
 )
 from pydrake.trajectories import PiecewisePolynomial
 
-from diagrams.log_columns import operational_frame_names
-from diagrams.robot import (
+from opspace.diagrams.log_columns import operational_frame_names
+from opspace.diagrams.robot import (
     add_object,
     add_payload,
     add_robot,
@@ -45,17 +45,17 @@ from diagrams.robot import (
     make_parser,
     robot_instance,
 )
-from diagrams.scenario import RobotConfig, Scenario, TrajectoryConfig
-from diagrams.visualization import AddVisualizer, force_drawing_scale
-from systems.allocator import AugmentedObjectAllocator
-from systems.bypassed_contact import BypassedContactForce
-from systems.dextrous_null_space import DextrousNullSpace
-from systems.estimator import DynamicParameterEstimator
-from systems.measurement_noise import MeasurementNoise
-from systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
-from systems.pose_trajectory_source import MakeSampledPoseTrajectorySource, PoseTrajectory
-from systems.servo import STATUS_TORQUE_SATURATED, OperationalSpaceServo
-from systems.wrist_force_sensor import WristForceSensor, bodies_beyond
+from opspace.diagrams.scenario import RobotConfig, Scenario, TrajectoryConfig
+from opspace.diagrams.visualization import AddVisualizer, force_drawing_scale
+from opspace.systems.allocator import AugmentedObjectAllocator
+from opspace.systems.bypassed_contact import BypassedContactForce
+from opspace.systems.dextrous_null_space import DextrousNullSpace
+from opspace.systems.estimator import DynamicParameterEstimator
+from opspace.systems.measurement_noise import MeasurementNoise
+from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
+from opspace.systems.pose_trajectory_source import MakeSampledPoseTrajectorySource, PoseTrajectory
+from opspace.systems.servo import STATUS_TORQUE_SATURATED, OperationalSpaceServo
+from opspace.systems.wrist_force_sensor import WristForceSensor, bodies_beyond
 
 
 @dataclasses.dataclass

@@ -143,7 +143,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _tree(args) -> int:
-    from diagrams.tree import tree_report_text
+    from opspace.diagrams.tree import tree_report_text
 
     packages = {}
     for item in args.packages:
@@ -156,7 +156,7 @@ def _tree(args) -> int:
 
 
 def _list() -> int:
-    from diagrams.scenario import builtin_scenarios, load_scenario
+    from opspace.diagrams.scenario import builtin_scenarios, load_scenario
 
     for name in builtin_scenarios():
         scenario = load_scenario(name)
@@ -165,19 +165,19 @@ def _list() -> int:
 
 
 def _run(args) -> int:
-    from diagrams.outputs import check_output_folder
-    from diagrams.scenario import load_scenario
+    from opspace.diagrams.outputs import check_output_folder
+    from opspace.diagrams.scenario import load_scenario
 
     scenario = load_scenario(args.scenario, args.overrides)
     out = args.out if args.out is not None else pathlib.Path("runs") / scenario.name
     check_output_folder(out, setting="--out" if args.out is not None else "output folder")
 
-    from diagrams.run import run_scenario
-    from diagrams.validation import WorkLimits
+    from opspace.diagrams.run import run_scenario
+    from opspace.diagrams.validation import WorkLimits
 
     meshcat = None
     if args.meshcat:
-        from diagrams.visualization import MakeMeshcat
+        from opspace.diagrams.visualization import MakeMeshcat
 
         meshcat = MakeMeshcat(live=True)
         print(f"meshcat: {meshcat.web_url()}", flush=True)
@@ -204,7 +204,7 @@ def _run(args) -> int:
 
 
 def _export(args) -> int:
-    from diagrams.export import export_csv
+    from opspace.diagrams.export import export_csv
 
     print(f"wrote {export_csv(args.run_dir, args.out)}")
     return 0
@@ -212,13 +212,13 @@ def _export(args) -> int:
 
 def _report(args) -> int:
     if args.runs:
-        from reports.run_report import build_run_report
+        from opspace.reports.run_report import build_run_report
 
         path = build_run_report(run_dirs=args.runs, out_dir=args.out if args.out is not None else args.runs[0])
         print(f"wrote {path}")
         return 0
-    from diagrams.sweep import engine
-    from reports.report import build_report
+    from opspace.diagrams.sweep import engine
+    from opspace.reports.report import build_report
 
     out = args.out if args.out is not None else pathlib.Path("reports/out")
     with engine(scheduler=args.scheduler, workers=args.workers) as client:
@@ -292,7 +292,7 @@ def _one_line(error: BaseException) -> str:
 
 
 def _sweep(args) -> int:
-    from diagrams.sweep import engine, load_sweep_spec, print_progress, run_sweep
+    from opspace.diagrams.sweep import engine, load_sweep_spec, print_progress, run_sweep
 
     spec = load_sweep_spec(args.spec)
     out = args.out if args.out is not None else pathlib.Path("runs") / spec.name
@@ -381,12 +381,12 @@ def _main(argv) -> int:
 # What each command imports: pydrake's C++ initialisation reports an interrupt during its import
 # as a crash on stderr (and the import fails), so these are imported with the signals held back.
 _IMPORTS = {
-    "list": ("diagrams.scenario",),
-    "run": ("diagrams.scenario", "diagrams.run"),
-    "report": ("diagrams.run", "reports.report", "reports.run_report"),
-    "tree": ("diagrams.tree",),
-    "sweep": ("diagrams.sweep", "diagrams.run"),
-    "export": ("diagrams.run",),
+    "list": ("opspace.diagrams.scenario",),
+    "run": ("opspace.diagrams.scenario", "opspace.diagrams.run"),
+    "report": ("opspace.diagrams.run", "opspace.reports.report", "opspace.reports.run_report"),
+    "tree": ("opspace.diagrams.tree",),
+    "sweep": ("opspace.diagrams.sweep", "opspace.diagrams.run"),
+    "export": ("opspace.diagrams.run",),
 }
 
 

@@ -9,7 +9,7 @@ import tempfile
 
 import numpy as np
 
-from diagrams.log_columns import table
+from opspace.diagrams.log_columns import table
 
 
 def load_log(run_dir: pathlib.Path) -> dict:

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from systems.operational_space import SPATIAL_DIRECTIONS
+from opspace.systems.operational_space import SPATIAL_DIRECTIONS
 
 # The arrays `describe_log` adds to a log: the names, not data.
 NAME_ARRAYS = ("columns", "units", "joint_names", "velocity_names", "frame_names", "effector_names")

@@ -22,7 +22,7 @@ import tempfile
 
 import numpy as np
 
-from diagrams import model_xml
+from opspace.diagrams import model_xml
 
 log = logging.getLogger("opspace")
 

@@ -33,9 +33,9 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 
-import models
-from diagrams import meshes, model_xml
-from diagrams.scenario import ControllerModelConfig, GraspConfig, ObjectConfig, PayloadConfig, RobotConfig, ToolConfig
+from opspace import models
+from opspace.diagrams import meshes, model_xml
+from opspace.diagrams.scenario import ControllerModelConfig, GraspConfig, ObjectConfig, PayloadConfig, RobotConfig, ToolConfig
 
 log = logging.getLogger("opspace")
 
@@ -453,14 +453,14 @@ def add_object(plant, config: ObjectConfig, *, with_geometry: bool, setting: str
 
 def robot_instance(plant, config: RobotConfig):
     """The model instance of the robot `config` in a plant built by `add_robot`."""
-    from systems.operational_frames import resolve_model_instance
+    from opspace.systems.operational_frames import resolve_model_instance
 
     return resolve_model_instance(plant, config.name)
 
 
 def grasp_frame(plant, robots: list[RobotConfig], grasp: GraspConfig):
     """The effector frame F of a grasp."""
-    from systems.operational_frames import resolve_frame
+    from opspace.systems.operational_frames import resolve_frame
 
     robot = next(r for r in robots if r.name == grasp.robot)
     return resolve_frame(plant, grasp.frame, plant.GetModelInstanceName(robot_instance(plant, robot)))
@@ -558,7 +558,7 @@ def add_payload(plant, robots: list[RobotConfig], payload: PayloadConfig, *, nam
     from pydrake.geometry import Sphere
     from pydrake.multibody.tree import SpatialInertia
 
-    from systems.operational_frames import resolve_frame
+    from opspace.systems.operational_frames import resolve_frame
 
     robot = next(r for r in robots if r.name == payload.robot)
     frame = resolve_frame(plant, payload.frame, plant.GetModelInstanceName(robot_instance(plant, robot)))

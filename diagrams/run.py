@@ -12,14 +12,14 @@ import time
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from diagrams import log_columns
-from diagrams.builder import BuiltDiagram, build_diagram
-from diagrams.outputs import check_output_folder, publish_run, write_delay
-from diagrams.scenario import Scenario, save_scenario
-from diagrams.validation import WorkLimits, preflight
-from diagrams.visualization import MakeMeshcat, replay_html
-from systems.operational_space import rotation_error
-from systems.servo import (
+from opspace.diagrams import log_columns
+from opspace.diagrams.builder import BuiltDiagram, build_diagram
+from opspace.diagrams.outputs import check_output_folder, publish_run, write_delay
+from opspace.diagrams.scenario import Scenario, save_scenario
+from opspace.diagrams.validation import WorkLimits, preflight
+from opspace.diagrams.visualization import MakeMeshcat, replay_html
+from opspace.systems.operational_space import rotation_error
+from opspace.systems.servo import (
     DESIRED_MOTION_SIZE,
     STATUS_CONTACT_LOST,
     STATUS_NON_FINITE_HELD,

@@ -16,12 +16,12 @@ from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 from pydrake.multibody.parsing import ModelDirective
 from pydrake.multibody.plant import MultibodyPlantConfig
 
-from diagrams.validation import check_numbers, check_plant
-from systems.allocator import AugmentedObjectAllocatorConfig
-from systems.dextrous_null_space import DextrousNullSpaceConfig
-from systems.estimator import DynamicParameterEstimatorConfig
-from systems.operational_frames import OperationalFrameConfig
-from systems.servo import OperationalSpaceServoConfig
+from opspace.diagrams.validation import check_numbers, check_plant
+from opspace.systems.allocator import AugmentedObjectAllocatorConfig
+from opspace.systems.dextrous_null_space import DextrousNullSpaceConfig
+from opspace.systems.estimator import DynamicParameterEstimatorConfig
+from opspace.systems.operational_frames import OperationalFrameConfig
+from opspace.systems.servo import OperationalSpaceServoConfig
 
 SCENARIO_DIR = pathlib.Path(__file__).resolve().parent / "scenarios"
 

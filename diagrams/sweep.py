@@ -37,7 +37,7 @@ from collections.abc import Callable, Iterator, Sequence
 import numpy as np
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
-from diagrams.scenario import Scenario, builtin_scenarios, load_scenario, parse_key, validate_scenario
+from opspace.diagrams.scenario import Scenario, builtin_scenarios, load_scenario, parse_key, validate_scenario
 
 SWEEP_DIR = pathlib.Path(__file__).resolve().parent / "sweeps"  # the example specs
 SWEEP_TABLE = "sweep.csv"
@@ -353,7 +353,7 @@ def run_task(task: RunTask) -> RunOutcome:
     outcome; the client writes them into `task.out_dir` (`publish_run`). So a cluster's workers
     need no file system in common with the client, only opspace and the model files.
     """
-    from diagrams.run import run_scenario
+    from opspace.diagrams.run import run_scenario
 
     with tempfile.TemporaryDirectory(prefix="opspace-run-") as folder:
         folder = pathlib.Path(folder)
@@ -635,7 +635,7 @@ def run_sweep(
     outcomes = [ran.get(v.id) or refused[v.id] for v in variations]
     write_sweep_table(out_dir / SWEEP_TABLE, variations, outcomes)
     if report:
-        from reports.sweep_page import write_sweep_report
+        from opspace.reports.sweep_page import write_sweep_report
 
         write_sweep_report(out_dir)
     return SweepResult(out_dir=out_dir, variations=variations, outcomes=outcomes)

@@ -12,11 +12,11 @@ from __future__ import annotations
 
 from pydrake.multibody.plant import MultibodyPlant
 
-from diagrams.robot import make_controller_plant, make_parser, resolve_model_file, stated_mimic_joints
-from diagrams.scenario import RobotConfig
-from systems.expression_graph import DEFAULT_TOLERANCE
-from systems.symbolic_kinematics import TreeKinematicsAnalysis, analyze_tree_kinematics
-from systems.topology import TreeTopology
+from opspace.diagrams.robot import make_controller_plant, make_parser, resolve_model_file, stated_mimic_joints
+from opspace.diagrams.scenario import RobotConfig
+from opspace.systems.expression_graph import DEFAULT_TOLERANCE
+from opspace.systems.symbolic_kinematics import TreeKinematicsAnalysis, analyze_tree_kinematics
+from opspace.systems.topology import TreeTopology
 
 
 def load_tree_plant(model_file: str, package_paths: dict[str, str] | None = None):

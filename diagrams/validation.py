@@ -248,7 +248,7 @@ def _load_robot(config, setting: str):
     """The robot alone in a plant without geometry; Drake's refusals named by the file setting."""
     from pydrake.multibody.plant import MultibodyPlant
 
-    from diagrams.robot import add_robot
+    from opspace.diagrams.robot import add_robot
 
     plant = MultibodyPlant(time_step=0.0)
     try:
@@ -267,9 +267,9 @@ def check_models(scenario):
     Returns:
         (num_positions, num_velocities) of the robots together, for `check_work`.
     """
-    from diagrams.robot import add_object, make_controller_plant
-    from systems.operational_frames import resolve_frame
-    from systems.operational_space import direction_indices
+    from opspace.diagrams.robot import add_object, make_controller_plant
+    from opspace.systems.operational_frames import resolve_frame
+    from opspace.systems.operational_space import direction_indices
 
     if scenario.name in (".", "..") or "/" in scenario.name or "\0" in scenario.name:
         raise ValueError(f"name={scenario.name!r} must be usable as a folder name")
@@ -357,7 +357,7 @@ def _check_controller_systems(scenario, plant) -> None:
     """Constructs the controller's systems on its model, as the builder does
     (`diagrams.builder.controller_systems`), for their own checks of their configuration (gains,
     rates, joints, bounds), without the simulated plant."""
-    from diagrams.builder import controller_systems
+    from opspace.diagrams.builder import controller_systems
 
     controller_systems(scenario, plant)
 
@@ -377,7 +377,7 @@ def _quietly():
 
 def preflight(scenario, limits: WorkLimits | None = None) -> None:
     """All of the above, in order; what `run_scenario` does before it builds anything."""
-    from diagrams.scenario import validate_scenario
+    from opspace.diagrams.scenario import validate_scenario
 
     validate_scenario(scenario)  # starts with check_numbers; also for a Scenario made in code
     with _quietly():

@@ -20,8 +20,8 @@ from pydrake.geometry import Cylinder, Meshcat, MeshcatParams, MeshcatVisualizer
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import LeafSystem
 
-from systems.operational_frames import OperationalFrameConfig, OperationalFrames
-from systems.servo import DESIRED_MOTION_SIZE, DESIRED_POSITION, DESIRED_ROTATION
+from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames
+from opspace.systems.servo import DESIRED_MOTION_SIZE, DESIRED_POSITION, DESIRED_ROTATION
 
 # Drawing and recording period: MeshcatVisualizer's default (64 frames per simulated second).
 PUBLISH_PERIOD = 1.0 / 64.0

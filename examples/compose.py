@@ -20,9 +20,9 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput
 
-from diagrams.builder import AddOperationalSpaceController, AddSimulatedStation
-from diagrams.scenario import TrajectoryConfig, load_scenario
-from systems.operational_frames import OperationalFrames
+from opspace.diagrams.builder import AddOperationalSpaceController, AddSimulatedStation
+from opspace.diagrams.scenario import TrajectoryConfig, load_scenario
+from opspace.systems.operational_frames import OperationalFrames
 
 DISTURBANCE = [0.0, 5.0, 0.0, 0.0, 0.0, 0.0]  # N·m, on the shoulder joint
 

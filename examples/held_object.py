@@ -13,8 +13,8 @@ import tempfile
 
 import numpy as np
 
-from diagrams.run import run_scenario
-from diagrams.scenario import KeyPose, load_scenario
+from opspace.diagrams.run import run_scenario
+from opspace.diagrams.scenario import KeyPose, load_scenario
 
 
 def main(duration: float = 1.5) -> dict:

@@ -15,11 +15,11 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-import models
-from systems.estimator import DynamicParameterEstimator, DynamicParameterEstimatorConfig
-from systems.operational_frames import OperationalFrameConfig, OperationalFrames
-from systems.pose_trajectory_source import MakeSampledPoseTrajectorySource, PoseTrajectory
-from systems.servo import OperationalSpaceServo, OperationalSpaceServoConfig, TaskGainsConfig
+from opspace import models
+from opspace.systems.estimator import DynamicParameterEstimator, DynamicParameterEstimatorConfig
+from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames
+from opspace.systems.pose_trajectory_source import MakeSampledPoseTrajectorySource, PoseTrajectory
+from opspace.systems.servo import OperationalSpaceServo, OperationalSpaceServoConfig, TaskGainsConfig
 
 ARM = "package://opspace_models/iiwa14/iiwa14.urdf"  # your robot: any URDF/SDFormat with actuators
 BASE = "iiwa_link_0"  # the link to weld to the world

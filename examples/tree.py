@@ -8,7 +8,7 @@ scalar type, are counted in arithmetic operations, raw and after common-subexpre
     python examples/tree.py
 """
 
-from diagrams.tree import analyze_model
+from opspace.diagrams.tree import analyze_model
 
 MODEL = "package://opspace_models/tree/torso_bimanual.urdf"
 

@@ -26,7 +26,7 @@ import time
 
 import numpy as np
 
-from systems.force_allocation import (
+from opspace.systems.force_allocation import (
     AllocationStatus,
     equal_split_wrenches,
     minimum_effort_wrenches,

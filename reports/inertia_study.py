@@ -43,11 +43,11 @@ import math
 import numpy as np
 from pydrake.multibody.tree import BodyIndex, RotationalInertia, SpatialInertia
 
-from diagrams.robot import make_controller_plant
-from diagrams.scenario import RobotConfig
-from systems.joints import one_dof_joint_indices
-from systems.operational_frames import OperationalFrameConfig, OperationalFrames
-from systems.operational_space import reduced_effective_inertia
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.scenario import RobotConfig
+from opspace.systems.joints import one_dof_joint_indices
+from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames
+from opspace.systems.operational_space import reduced_effective_inertia
 
 PLANAR_MACRO_MICRO = "package://opspace_models/macro_micro/planar_macro_micro.urdf"
 PUMA_MICRO = "package://opspace_models/macro_micro/puma_micro.urdf"

@@ -16,7 +16,7 @@ import secrets
 from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
 
-from reports.pages import FOOTER_Y, MARGIN_LEFT, MARGIN_RIGHT, PAGE_SIZE, SMALL_SIZE
+from opspace.reports.pages import FOOTER_Y, MARGIN_LEFT, MARGIN_RIGHT, PAGE_SIZE, SMALL_SIZE
 
 
 @dataclasses.dataclass
@@ -38,7 +38,7 @@ def shares_file_system(client) -> bool:
 
 def draw_section(task: SectionTask) -> bytes:
     """On a worker: one section's pages as a PDF, each with the footer's left part."""
-    from reports.report import SECTIONS, ReportContext
+    from opspace.reports.report import SECTIONS, ReportContext
 
     context = ReportContext(**task.options)
     context._simulated.update(task.simulated)

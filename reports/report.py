@@ -40,11 +40,11 @@ from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
 from pydrake.common.yaml import yaml_dump_typed
 
-from diagrams.builder import BuiltDiagram, build_diagram
-from diagrams.run import dextrous_joint_metrics, motion_position_errors, rotation_errors, run_scenario
-from diagrams.scenario import Scenario, builtin_scenarios, load_scenario
-from reports.diagram_drawing import diagram_structure, draw_block_diagram, render_graphviz
-from reports.held_object_study import (
+from opspace.diagrams.builder import BuiltDiagram, build_diagram
+from opspace.diagrams.run import dextrous_joint_metrics, motion_position_errors, rotation_errors, run_scenario
+from opspace.diagrams.scenario import Scenario, builtin_scenarios, load_scenario
+from opspace.reports.diagram_drawing import diagram_structure, draw_block_diagram, render_graphviz
+from opspace.reports.held_object_study import (
     ALLOCATIONS,
     BOUND_TOLERANCE,
     allocation_statistics,
@@ -52,14 +52,14 @@ from reports.held_object_study import (
     measured_internal_wrenches,
     solve_times,
 )
-from reports.inertia_study import (
+from opspace.reports.inertia_study import (
     MACRO_MICRO_MODELS,
     MIN_SINGULAR_VALUE,
     WITHIN_BOUNDS_RTOL,
     theorem1_study,
     within_bounds,
 )
-from reports.pages import (
+from opspace.reports.pages import (
     BODY_BOTTOM,
     BODY_SIZE,
     BODY_TOP,
@@ -77,8 +77,8 @@ from reports.pages import (
     table_page,
     wrap,
 )
-from reports.parallel_pages import shares_file_system, write_report_on_engine
-from reports.singularity_study import (
+from opspace.reports.parallel_pages import shares_file_system, write_report_on_engine
+from opspace.reports.singularity_study import (
     CONTACT_LOSS_COLUMNS,
     CONTACT_LOSS_WIDTHS,
     SINGULARITY_TABLE_COLUMNS,
@@ -90,7 +90,7 @@ from reports.singularity_study import (
     singularity_study,
     singularity_table_rows,
 )
-from reports.tree_study import (
+from opspace.reports.tree_study import (
     TreeModel,
     draw_jacobian_blocks,
     draw_topology,
@@ -100,9 +100,9 @@ from reports.tree_study import (
     topology_legend_handles,
     tree_layout,
 )
-from systems.expression_graph import OperationCount
-from systems.operational_space import SPATIAL_DIRECTIONS, frame_rotation, spatial_rotation
-from systems.symbolic_kinematics import TreeKinematicsAnalysis, analyze_tree_kinematics
+from opspace.systems.expression_graph import OperationCount
+from opspace.systems.operational_space import SPATIAL_DIRECTIONS, frame_rotation, spatial_rotation
+from opspace.systems.symbolic_kinematics import TreeKinematicsAnalysis, analyze_tree_kinematics
 
 REPORT_TITLE = "opspace — operational-space control in Drake"
 REPORT_FILE = "opspace_report.pdf"
@@ -277,7 +277,7 @@ def planned_runs(context: ReportContext) -> list[tuple[str, list[str], str | Non
         for name in dextrous_scenario_names(context):
             runs.append((name, [REDUNDANCY_WITHOUT_DEXTROUS], f"{REDUNDANCY_DIR}/{name}_dextrous_null"))
     if context.robustness_study:
-        from reports import robustness_study
+        from opspace.reports import robustness_study
 
         runs += robustness_study.planned_runs(context)
     return runs
@@ -287,7 +287,7 @@ def simulate_planned_runs(context: ReportContext, client) -> None:
     """Simulates the planned runs at once on a Dask client's workers (diagrams.sweep.map_runs);
     `context.run` then reads them from their folders. A run that fails there is left to
     `context.run`, which simulates it in this process and raises its error as before."""
-    from diagrams.sweep import RunTask, map_runs
+    from opspace.diagrams.sweep import RunTask, map_runs
 
     tasks, keys = [], {}
     for name, overrides, subdir in planned_runs(context):
@@ -2183,7 +2183,7 @@ def singularity_sections(context: ReportContext) -> list[Section]:
 
 @register_section_builder
 def robustness_sections(context: ReportContext) -> list[Section]:
-    from reports import robustness_study
+    from opspace.reports import robustness_study
 
     if not context.robustness_study or not robustness_study.applies(context):
         return []

@@ -22,7 +22,7 @@ from collections.abc import Iterable
 import numpy as np
 from matplotlib.figure import Figure
 
-from reports.pages import (
+from opspace.reports.pages import (
     BODY_BOTTOM,
     BODY_SIZE,
     MARGIN_LEFT,
@@ -306,8 +306,8 @@ CONTACT_LOSS_SCENARIO = "puma_surface_drop"
 def contact_loss_page(context, number: int) -> Figure:
     """The force loop when the surface is not where it expects it: the same runs as the
     singularity section's contact-loss table (shared through the report's run cache)."""
-    from reports.report import contact_loss_runs
-    from reports.singularity_study import CONTACT_LOSS_COLUMNS, CONTACT_LOSS_WIDTHS, contact_loss_rows
+    from opspace.reports.report import contact_loss_runs
+    from opspace.reports.singularity_study import CONTACT_LOSS_COLUMNS, CONTACT_LOSS_WIDTHS, contact_loss_rows
 
     figure = new_page(
         f"{number}  Robustness: contact lost under force control",

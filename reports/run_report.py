@@ -19,8 +19,8 @@ import numpy as np
 from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
 
-from diagrams.scenario import Scenario, load_scenario
-from reports.pages import (
+from opspace.diagrams.scenario import Scenario, load_scenario
+from opspace.reports.pages import (
     BODY_BOTTOM,
     BODY_SIZE,
     BODY_TOP,
@@ -93,7 +93,7 @@ class SavedRun:
         return self.scenario.name or self.folder.name
 
     def _joints(self):
-        from diagrams.robot import make_controller_plant
+        from opspace.diagrams.robot import make_controller_plant
 
         try:
             plant = make_controller_plant(self.scenario.robots)

@@ -20,10 +20,10 @@ import pathlib
 
 import numpy as np
 
-from diagrams.robot import make_controller_plant
-from diagrams.scenario import RobotConfig
-from systems.estimator import DynamicParameterEstimator, DynamicParameterEstimatorConfig
-from systems.operational_frames import OperationalFrameConfig
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.scenario import RobotConfig
+from opspace.systems.estimator import DynamicParameterEstimator, DynamicParameterEstimatorConfig
+from opspace.systems.operational_frames import OperationalFrameConfig
 
 REPOSITORY = pathlib.Path(__file__).resolve().parents[1]
 UR5_PACKAGE = REPOSITORY / "tests" / "data" / "third_party" / "ur_description"

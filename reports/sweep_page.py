@@ -16,8 +16,8 @@ import numpy as np
 from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
 
-from diagrams.sweep import SWEEP_RESOLVED, SWEEP_TABLE, load_resolved_sweep, read_sweep_table
-from reports.pages import (
+from opspace.diagrams.sweep import SWEEP_RESOLVED, SWEEP_TABLE, load_resolved_sweep, read_sweep_table
+from opspace.reports.pages import (
     BODY_BOTTOM,
     BODY_TOP,
     MARGIN_LEFT,
@@ -73,7 +73,7 @@ def worst_cases(rows: list[dict], metrics: list[str]) -> list[tuple[str, dict, f
 
 
 def _display(metric: str):
-    from reports.report import METRIC_UNITS
+    from opspace.reports.report import METRIC_UNITS
 
     if metric in METRIC_UNITS:
         _, scale, unit, meaning = METRIC_UNITS[metric]

@@ -21,9 +21,9 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 from pydrake.multibody.tree import BodyIndex, JointIndex, ModelInstanceIndex
 
-from diagrams.robot import make_controller_plant
-from diagrams.scenario import RobotConfig, Scenario
-from systems.topology import TreeTopology
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.scenario import RobotConfig, Scenario
+from opspace.systems.topology import TreeTopology
 
 # Fill colours of the drawing's boxes (light, so black labels stay legible).
 WORLD_COLOR = "0.8"

@@ -7,11 +7,11 @@ import numpy as np
 from pydrake.math import RollPitchYaw
 from pydrake.systems.framework import LeafSystem
 
-from systems.compiled_kernel import COMPILED_SETTINGS, load_active_set_solver, load_kernel
-from systems.force_allocation import AllocationStatus, InternalWrenchMap, MinimumEffortQP, effort_weights
-from systems.joints import joint_effort_limits
-from systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
-from systems.operational_space import SPATIAL_DIRECTIONS
+from opspace.systems.compiled_kernel import COMPILED_SETTINGS, load_active_set_solver, load_kernel
+from opspace.systems.force_allocation import AllocationStatus, InternalWrenchMap, MinimumEffortQP, effort_weights
+from opspace.systems.joints import joint_effort_limits
+from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
+from opspace.systems.operational_space import SPATIAL_DIRECTIONS
 
 # Values of the `status` output.
 STATUS_EXACT = 0

@@ -8,7 +8,7 @@ from pydrake.multibody.plant import ContactResults
 from pydrake.multibody.tree import BodyIndex
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from systems.wrist_force_sensor import bodies_beyond
+from opspace.systems.wrist_force_sensor import bodies_beyond
 
 
 class BypassedContactForce(LeafSystem):

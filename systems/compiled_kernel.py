@@ -39,8 +39,8 @@ import time
 
 import numpy as np
 
-from systems import expression_graph, kernel_codegen, recursive_dynamics, symbolic_kinematics
-from systems.recursive_dynamics import TreeModel, UnsupportedModel
+from opspace.systems import expression_graph, kernel_codegen, recursive_dynamics, symbolic_kinematics
+from opspace.systems.recursive_dynamics import TreeModel, UnsupportedModel
 
 LOG = logging.getLogger("opspace.kernels")
 
@@ -211,7 +211,7 @@ class CompiledKernel:
         """`operational_space_model` at the positions q (with its `row_scale`, None: 1), in one
         compiled call (None when A is not positive definite there: the caller then keeps its own
         evaluation)."""
-        from systems.operational_space import OperationalSpaceModel
+        from opspace.systems.operational_space import OperationalSpaceModel
 
         self._state[: self.model.num_positions] = q
         if row_scale is None:

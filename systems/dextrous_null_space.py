@@ -7,8 +7,8 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
-from systems.joints import joint_effort_limits, one_dof_joint_indices
-from systems.operational_space import (
+from opspace.systems.joints import joint_effort_limits, one_dof_joint_indices
+from opspace.systems.operational_space import (
     OperationalSpaceModel,
     joint_limit_potential_gradient,
     mid_range_potential_gradient,

@@ -6,9 +6,9 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
-from systems.compiled_kernel import COMPILED_SETTINGS, load_kernel
-from systems.operational_frames import OperationalFrameConfig, OperationalFrames
-from systems.operational_space import OperationalSpaceModel, operational_space_model
+from opspace.systems.compiled_kernel import COMPILED_SETTINGS, load_kernel
+from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames
+from opspace.systems.operational_space import OperationalSpaceModel, operational_space_model
 
 
 @dataclasses.dataclass

@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from systems.expression_graph import ADD, CONST, COS, DIV, FUNC, MUL, NEG, SIN, VAR
+from opspace.systems.expression_graph import ADD, CONST, COS, DIV, FUNC, MUL, NEG, SIN, VAR
 
 # C names of the graph's opaque functions (expression_graph._FUNCTIONS codes).
 _C_FUNCTIONS = {

@@ -11,7 +11,7 @@ import numpy as np
 from pydrake.math import RollPitchYaw
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from systems.operational_space import SPATIAL_DIRECTIONS, direction_indices
+from opspace.systems.operational_space import SPATIAL_DIRECTIONS, direction_indices
 
 
 @dataclasses.dataclass

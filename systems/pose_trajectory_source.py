@@ -10,7 +10,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial, PiecewisePose
 
-from systems.servo import DESIRED_MOTION_SIZE
+from opspace.systems.servo import DESIRED_MOTION_SIZE
 
 
 def minimum_jerk(tau: float) -> tuple[float, float, float]:

@@ -34,8 +34,8 @@ import numpy as np
 from pydrake.math import RollPitchYaw
 from pydrake.multibody.tree import BodyIndex, JointActuatorIndex, JointIndex, ModelInstanceIndex
 
-from systems.operational_frames import OperationalFrameConfig, resolve_frame
-from systems.operational_space import direction_indices
+from opspace.systems.operational_frames import OperationalFrameConfig, resolve_frame
+from opspace.systems.operational_space import direction_indices
 
 
 class UnsupportedModel(ValueError):

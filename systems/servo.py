@@ -8,10 +8,10 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem
 
-from systems.compiled_kernel import COMPILED_SETTINGS, CompiledServoLaw, load_kernel
-from systems.joints import joint_effort_limits
-from systems.operational_frames import OperationalFrameConfig, OperationalFrames
-from systems.operational_space import (
+from opspace.systems.compiled_kernel import COMPILED_SETTINGS, CompiledServoLaw, load_kernel
+from opspace.systems.joints import joint_effort_limits
+from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames
+from opspace.systems.operational_space import (
     SPATIAL_DIRECTIONS,
     OperationalSpaceModel,
     direction_indices,

@@ -61,8 +61,8 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import FixedOffsetFrame_, FrameIndex, JacobianWrtVariable
 from pydrake.symbolic import Expression, Variable
 
-from systems.expression_graph import DEFAULT_TOLERANCE, CleaningReport, ExpressionGraph, OperationCount
-from systems.topology import TreeTopology, fold_couplings
+from opspace.systems.expression_graph import DEFAULT_TOLERANCE, CleaningReport, ExpressionGraph, OperationCount
+from opspace.systems.topology import TreeTopology, fold_couplings
 
 PARTS = ("pose", "jacobian", "all")
 
@@ -557,7 +557,7 @@ def derive_dynamics(model, *, tolerance: float = DEFAULT_TOLERANCE) -> SymbolicD
     CalcBiasSpatialAcceleration in the tests) run on GraphScalars, so every operation is one
     interned, cleaned node and shared terms are computed once.
     """
-    from systems import recursive_dynamics as rd
+    from opspace.systems import recursive_dynamics as rd
 
     start = time.perf_counter()
     nx = model.num_positions + model.num_velocities

@@ -936,7 +936,7 @@ def _find_frame(plant, name: str):
         if plant.HasFrameNamed(name, instance):
             matches.append(plant.GetFrameByName(name, instance))
     if not matches:
-        from systems.operational_frames import model_frame_names
+        from opspace.systems.operational_frames import model_frame_names
 
         available = model_frame_names(plant)
         hint = ", ".join(available[:16]) + (", ..." if len(available) > 16 else "")

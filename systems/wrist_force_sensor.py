@@ -8,7 +8,7 @@ from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialForce
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from systems.operational_space import cross3
+from opspace.systems.operational_space import cross3
 
 
 def bodies_beyond(plant, joint) -> set:

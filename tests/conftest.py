@@ -6,9 +6,9 @@ import pathlib
 import numpy as np
 import pytest
 
-from diagrams.robot import make_controller_plant
-from diagrams.scenario import RobotConfig
-from systems.operational_frames import OperationalFrameConfig, OperationalFrames
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.scenario import RobotConfig
+from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames
 
 PUMA_URDF = "package://opspace_models/puma560/puma560.urdf"
 

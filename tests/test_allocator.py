@@ -22,10 +22,10 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import Simulator
 
-from diagrams.robot import add_robot, make_parser
-from diagrams.scenario import RobotConfig
-from systems import compiled_kernel
-from systems.allocator import (
+from opspace.diagrams.robot import add_robot, make_parser
+from opspace.diagrams.scenario import RobotConfig
+from opspace.systems import compiled_kernel
+from opspace.systems.allocator import (
     STATUS_EXACT,
     STATUS_HELD,
     STATUS_INTERNAL_SOFTENED,
@@ -34,7 +34,7 @@ from systems.allocator import (
     AugmentedObjectAllocatorConfig,
     chain_velocity_indices,
 )
-from systems.force_allocation import (
+from opspace.systems.force_allocation import (
     AllocationStatus,
     MinimumEffortQP,
     active_set_solution,
@@ -47,8 +47,8 @@ from systems.force_allocation import (
     minimum_effort_wrenches,
     total_effort,
 )
-from systems.joints import joint_effort_limits
-from systems.operational_frames import OperationalFrameConfig, OperationalFrames
+from opspace.systems.joints import joint_effort_limits
+from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames
 
 PUMA_URDF = "package://opspace_models/puma560/puma560.urdf"
 # A PUMA configuration whose tool tip is 0.12 m from the mid-plane, tool axis along the line
@@ -881,7 +881,7 @@ class TreeRig:
 
 @pytest.fixture(scope="module")
 def torso_rig():
-    from diagrams.robot import make_controller_plant
+    from opspace.diagrams.robot import make_controller_plant
 
     plant = make_controller_plant(RobotConfig(file="package://opspace_models/tree/torso_bimanual.urdf"))
     return TreeRig(plant, ["left_tool_tip", "right_tool_tip"], ["wx", "wy", "wz", "vx", "vy", "vz"])
@@ -892,7 +892,7 @@ def hand_rig():
     """The test-only three-finger hand: three fingertips pushing on one point, sharing the 2-DoF wrist."""
     import pathlib
 
-    from diagrams.robot import make_controller_plant
+    from opspace.diagrams.robot import make_controller_plant
 
     urdf = pathlib.Path(__file__).parent / "data" / "trees" / "three_finger_hand.urdf"
     plant = make_controller_plant(RobotConfig(file=str(urdf)))
@@ -1224,8 +1224,8 @@ def test_active_set_first_leaves_the_scenario_run_unchanged():
     # The allocator's first try on last tick's active set gives the QP's optimum (verified by its
     # KKT conditions), as OSQP's polished solve does: the whole closed loop, with the squeeze on its
     # band, is the same run either way.
-    from diagrams.run import run_scenario
-    from diagrams.scenario import load_scenario
+    from opspace.diagrams.run import run_scenario
+    from opspace.diagrams.scenario import load_scenario
 
     logs = {}
     for setting in ("true", "false"):

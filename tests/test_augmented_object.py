@@ -44,11 +44,11 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.solvers import Solve
 
-from diagrams.builder import object_frames
-from diagrams.robot import add_object, add_robot, grasp_frame, make_controller_plant, robot_instance
-from diagrams.scenario import load_scenario
-from systems.estimator import DynamicParameterEstimator
-from systems.operational_space import direction_indices
+from opspace.diagrams.builder import object_frames
+from opspace.diagrams.robot import add_object, add_robot, grasp_frame, make_controller_plant, robot_instance
+from opspace.diagrams.scenario import load_scenario
+from opspace.systems.estimator import DynamicParameterEstimator
+from opspace.systems.operational_space import direction_indices
 
 SCENARIOS = ["dual_puma_object", "triple_planar_object"]
 NUM_SAMPLES = 6  # random closed configurations per scenario, plus the initial one

@@ -14,7 +14,7 @@ import sys
 
 import pytest
 
-from diagrams import cli
+from opspace.diagrams import cli
 
 DATA = pathlib.Path(__file__).parent / "data" / "bad_models"
 LOOP, FIXED, NO_EFFORT = DATA / "joint_loop.urdf", DATA / "all_fixed.urdf", DATA / "no_effort_limits.urdf"
@@ -453,7 +453,7 @@ def test_the_table_has_every_setting_and_enough_rows(tmp_path):
     import dataclasses
     import typing
 
-    from diagrams.scenario import Scenario
+    from opspace.diagrams.scenario import Scenario
 
     named = " ".join(setting for _, _, setting in SETTINGS)
     missing = []  # fields no row names (a row for `robots[0].file` names `robots[0].file`)
@@ -523,9 +523,9 @@ def test_bad_flags(capsys, tmp_path):
 def test_a_key_pose_far_beyond_the_run_costs_nothing(monkeypatch):
     """A key pose at t = 1e5 s is not an error, but the reference is sampled only up to the run's
     duration: the builder's sampled source holds duration × servo.rate + 2 samples (not 1e8)."""
-    from diagrams.builder import build_diagram
-    from diagrams.scenario import load_scenario
-    from systems.pose_trajectory_source import PoseTrajectory
+    from opspace.diagrams.builder import build_diagram
+    from opspace.diagrams.scenario import load_scenario
+    from opspace.systems.pose_trajectory_source import PoseTrajectory
 
     sampled = []
     original = PoseTrajectory.SampledAtTicks
@@ -554,7 +554,7 @@ def test_as_a_user_runs_it(tmp_path):
     ]
     for argv, named in rows:
         result = subprocess.run(
-            [sys.executable, "-m", "diagrams.cli", *argv], capture_output=True, text=True, cwd=tmp_path, timeout=120
+            [sys.executable, "-m", "opspace.diagrams.cli", *argv], capture_output=True, text=True, cwd=tmp_path, timeout=120
         )
         lines = result.stderr.splitlines()
         assert result.returncode == cli.EXIT_BAD_INPUT, result.stderr

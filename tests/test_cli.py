@@ -7,8 +7,8 @@ import sys
 import numpy as np
 import pytest
 
-from diagrams import cli
-from diagrams.scenario import builtin_scenarios, load_scenario
+from opspace.diagrams import cli
+from opspace.diagrams.scenario import builtin_scenarios, load_scenario
 
 
 def run_cli(capsys, *argv):
@@ -116,7 +116,7 @@ def test_a_model_file_that_is_not_xml(tmp_path, capsys):
 def test_console_script_exits_non_zero_with_one_line(tmp_path):
     """The installed `opspace` entry point, as a user runs it."""
     result = subprocess.run(
-        [sys.executable, "-m", "diagrams.cli", "run", "puma_free_motion", "--set", "servo.rate=abc"],
+        [sys.executable, "-m", "opspace.diagrams.cli", "run", "puma_free_motion", "--set", "servo.rate=abc"],
         capture_output=True,
         text=True,
         cwd=tmp_path,
@@ -127,7 +127,7 @@ def test_console_script_exits_non_zero_with_one_line(tmp_path):
 
 
 def test_outputs_are_written_completely_or_not_at_all(tmp_path, monkeypatch):
-    from diagrams import run
+    from opspace.diagrams import run
 
     out = tmp_path / "out"
     out.mkdir()
@@ -197,7 +197,7 @@ def test_a_robot_with_massless_moving_links_is_named(tmp_path, capsys):
 def test_version_names_the_distribution_and_drake():
     from importlib import metadata
 
-    result = subprocess.run([sys.executable, "-m", "diagrams.cli", "--version"], capture_output=True, text=True)
+    result = subprocess.run([sys.executable, "-m", "opspace.diagrams.cli", "--version"], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == f"opspace {metadata.version('opspace')} (drake {metadata.version('drake')})"
 
@@ -206,7 +206,7 @@ def test_a_reader_that_goes_away_ends_the_listing_quietly():
     """`opspace list | head -0`: the pipe is closed before the listing is written (the child takes
     a moment to start): no error line, exit 0."""
     child = subprocess.Popen(
-        [sys.executable, "-m", "diagrams.cli", "list"], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+        [sys.executable, "-m", "opspace.diagrams.cli", "list"], stdout=subprocess.PIPE, stderr=subprocess.PIPE
     )
     child.stdout.close()
     _, err = child.communicate(timeout=120)

@@ -19,16 +19,16 @@ import numpy as np
 import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from diagrams.builder import operational_frames
-from diagrams.robot import make_controller_plant
-from diagrams.run import run_scenario
-from diagrams.scenario import RobotConfig, builtin_scenarios, load_scenario
-from systems import compiled_kernel
-from systems.compiled_kernel import load_kernel
-from systems.estimator import DynamicParameterEstimatorConfig, singularity_bound
-from systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
-from systems.operational_space import operational_space_model
-from systems.recursive_dynamics import (
+from opspace.diagrams.builder import operational_frames
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.run import run_scenario
+from opspace.diagrams.scenario import RobotConfig, builtin_scenarios, load_scenario
+from opspace.systems import compiled_kernel
+from opspace.systems.compiled_kernel import load_kernel
+from opspace.systems.estimator import DynamicParameterEstimatorConfig, singularity_bound
+from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
+from opspace.systems.operational_space import operational_space_model
+from opspace.systems.recursive_dynamics import (
     TreeModel,
     UnsupportedModel,
     bias_term,
@@ -37,7 +37,7 @@ from systems.recursive_dynamics import (
     mass_matrix,
     outward,
 )
-from systems.servo import (
+from opspace.systems.servo import (
     STATUS_CONTACT_LOST,
     STATUS_NON_FINITE_HELD,
     STATUS_SINGULARITY_BOUNDED,
@@ -334,7 +334,7 @@ def augmented_models(test_robot):
     (its load as the builder computes it) and the test robot's two hands holding one."""
     from pydrake.multibody.tree import RotationalInertia, SpatialInertia
 
-    from diagrams.builder import load_inertia
+    from opspace.diagrams.builder import load_inertia
 
     models = {}
     for name in AUGMENTED_SCENARIOS:
@@ -501,7 +501,7 @@ def test_allocator_kinematics_from_the_kernel_match_drake(augmented_models, name
     # The allocator's per-tick kinematics (stacked J at O, the grasp points p_WF, O, and E from
     # them) from one compiled call against its pydrake evaluation (CalcJacobianSpatialVelocity,
     # CalcPoseInWorld), at random states.
-    from systems.allocator import AugmentedObjectAllocator, AugmentedObjectAllocatorConfig
+    from opspace.systems.allocator import AugmentedObjectAllocator, AugmentedObjectAllocatorConfig
 
     plant, frames, _ = augmented_models[name]
     config = AugmentedObjectAllocatorConfig()

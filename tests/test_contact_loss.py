@@ -11,10 +11,10 @@ tip follows the missing surface at no more than the limit.
 import numpy as np
 import pytest
 
-from diagrams.run import run_scenario
-from diagrams.scenario import load_scenario
-from systems.estimator import DynamicParameterEstimator
-from systems.servo import STATUS_CONTACT_LOST
+from opspace.diagrams.run import run_scenario
+from opspace.diagrams.scenario import load_scenario
+from opspace.systems.estimator import DynamicParameterEstimator
+from opspace.systems.servo import STATUS_CONTACT_LOST
 
 SPEED_LIMIT = 0.1  # m/s, the default servo.force_speed_limit
 # The guard's closed loop ẍ = k_vf (v_max − ẋ) is first order at k_vf = 80 1/s: the speed approaches

@@ -5,10 +5,10 @@ import pytest
 from pydrake.math import RollPitchYaw, RotationMatrix
 from pydrake.systems.analysis import Simulator
 
-from diagrams.builder import build_diagram
-from diagrams.run import collect_log, run_scenario, simulate
-from diagrams.scenario import KeyPose, TrajectoryConfig, load_scenario
-from systems.operational_frames import OperationalFrames
+from opspace.diagrams.builder import build_diagram
+from opspace.diagrams.run import collect_log, run_scenario, simulate
+from opspace.diagrams.scenario import KeyPose, TrajectoryConfig, load_scenario
+from opspace.systems.operational_frames import OperationalFrames
 
 CONFIGURATIONS = [
     [0.0, 0.7854, -3.1416, 0.0, 0.7854, 0.0],

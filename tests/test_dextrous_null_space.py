@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 from pydrake.systems.analysis import Simulator
 
-from diagrams.robot import make_controller_plant
-from diagrams.scenario import RobotConfig
-from systems.dextrous_null_space import DextrousNullSpace, DextrousNullSpaceConfig
-from systems.estimator import DynamicParameterEstimator, DynamicParameterEstimatorConfig
-from systems.operational_frames import OperationalFrameConfig
-from systems.operational_space import joint_limit_potential_gradient, mid_range_potential_gradient
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.scenario import RobotConfig
+from opspace.systems.dextrous_null_space import DextrousNullSpace, DextrousNullSpaceConfig
+from opspace.systems.estimator import DynamicParameterEstimator, DynamicParameterEstimatorConfig
+from opspace.systems.operational_frames import OperationalFrameConfig
+from opspace.systems.operational_space import joint_limit_potential_gradient, mid_range_potential_gradient
 
 GEN3 = pathlib.Path(__file__).parent / "data/third_party/kortex_description/arms/gen3/7dof/urdf/GEN3_URDF_V12.urdf"
 

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from diagrams.run import run_scenario
-from diagrams.scenario import KeyPose, load_scenario
-from systems.allocator import STATUS_EXACT, STATUS_HELD, STATUS_INTERNAL_SOFTENED, STATUS_SOFTENED
-from systems.servo import STATUS_TORQUE_SATURATED
+from opspace.diagrams.run import run_scenario
+from opspace.diagrams.scenario import KeyPose, load_scenario
+from opspace.systems.allocator import STATUS_EXACT, STATUS_HELD, STATUS_INTERNAL_SOFTENED, STATUS_SOFTENED
+from opspace.systems.servo import STATUS_TORQUE_SATURATED
 
 pytestmark = pytest.mark.slow  # each test simulates seconds of a scenario
 
@@ -169,7 +169,7 @@ def test_effort_limits_stage_reports_the_torque_the_plant_receives():
     servo's bit 0 (it clamped its own share) is passed on where the servo's Γ is the command, not
     where the allocator's replaces it; bit 1 (a non-finite input held) passes through. With
     clamp=False the command passes as it is, bit 0 still saying it is beyond a limit."""
-    from diagrams.builder import EffortLimits
+    from opspace.diagrams.builder import EffortLimits
 
     lower, upper = np.array([-10.0, -5.0, -np.inf]), np.array([10.0, 5.0, np.inf])
     for clamp in (True, False):

@@ -14,8 +14,8 @@ import time
 import numpy as np
 import pytest
 
-from diagrams import outputs
-from diagrams.outputs import RUN_FILES, clean_leftovers, publish_run
+from opspace.diagrams import outputs
+from opspace.diagrams.outputs import RUN_FILES, clean_leftovers, publish_run
 
 # Widens the write window (three pauses of this many seconds between the files) so that a signal
 # sent at a random moment of it lands between two files.
@@ -28,7 +28,7 @@ def start_run(out: pathlib.Path, duration: float) -> subprocess.Popen:
         [
             sys.executable,
             "-m",
-            "diagrams.cli",
+            "opspace.diagrams.cli",
             "run",
             "puma_free_motion",
             "--quiet",
@@ -47,7 +47,7 @@ def start_run(out: pathlib.Path, duration: float) -> subprocess.Popen:
 def read_run(out: pathlib.Path) -> float:
     """Checks that `out` holds one complete run whose three files agree; returns its duration."""
     assert {p.name for p in out.iterdir()} == {*RUN_FILES, "replay.html"}
-    from diagrams.scenario import load_scenario
+    from opspace.diagrams.scenario import load_scenario
 
     scenario = load_scenario(str(out / "scenario.yaml"))
     metrics = json.loads((out / "metrics.json").read_text())

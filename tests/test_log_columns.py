@@ -7,10 +7,10 @@ import pytest
 from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import MultibodyPlant
 
-from diagrams import cli, export
-from diagrams.log_columns import coordinate_names
-from diagrams.robot import make_controller_plant
-from diagrams.scenario import load_scenario
+from opspace.diagrams import cli, export
+from opspace.diagrams.log_columns import coordinate_names
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.scenario import load_scenario
 
 
 def read_csv(path):

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from diagrams.robot import make_controller_plant
-from diagrams.run import run_scenario
-from diagrams.scenario import KeyPose, TrajectoryConfig, load_scenario
-from systems.operational_frames import OperationalFrames
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.run import run_scenario
+from opspace.diagrams.scenario import KeyPose, TrajectoryConfig, load_scenario
+from opspace.systems.operational_frames import OperationalFrames
 
 SCENARIOS = ["macro_micro_planar", "macro_micro_spatial"]
 MICRO_JOINTS = ["micro_joint1", "micro_joint2", "micro_joint3"]

@@ -23,12 +23,12 @@ from pydrake.multibody.plant import DiscreteContactApproximation, MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.analysis import Simulator
 
-from diagrams import cli
-from diagrams.robot import make_controller_plant, stated_mimic_joints
-from diagrams.scenario import RobotConfig
-from diagrams.tree import tree_report_text
-from systems.symbolic_kinematics import derive_submodel_kinematics, derive_tree_kinematics
-from systems.topology import TreeTopology
+from opspace.diagrams import cli
+from opspace.diagrams.robot import make_controller_plant, stated_mimic_joints
+from opspace.diagrams.scenario import RobotConfig
+from opspace.diagrams.tree import tree_report_text
+from opspace.systems.symbolic_kinematics import derive_submodel_kinematics, derive_tree_kinematics
+from opspace.systems.topology import TreeTopology
 
 from .conftest import TREES
 
@@ -432,8 +432,8 @@ def test_joint_limit_margin_reports_the_arm_and_the_gripper_on_its_own(tmp_path)
     `joint_limit_margin_min` is the arm's (the joints that move the operational frame), the
     fingers' is `off_chain_joint_limit_margin_min`; both recomputed here from the log and the
     file's <limit>s (same arithmetic on the same numbers: equal to round-off)."""
-    from diagrams.run import run_scenario
-    from diagrams.scenario import load_scenario
+    from opspace.diagrams.run import run_scenario
+    from opspace.diagrams.scenario import load_scenario
 
     path = tmp_path / "arm_gripper.yaml"
     path.write_text(

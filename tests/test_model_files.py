@@ -18,9 +18,9 @@ from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
-from diagrams import meshes, model_xml
-from diagrams.robot import add_robot, make_controller_plant
-from diagrams.scenario import RobotConfig
+from opspace.diagrams import meshes, model_xml
+from opspace.diagrams.robot import add_robot, make_controller_plant
+from opspace.diagrams.scenario import RobotConfig
 
 INERTIA = '<inertial><mass value="{m}"/><inertia ixx="{i}" iyy="{i}" izz="{i}" ixy="0" ixz="0" iyz="0"/></inertial>'
 
@@ -147,7 +147,7 @@ def test_an_sdformat_wrapper_including_a_world_joined_urdf_is_one_line(tmp_path)
     scenario = tmp_path / "cell.yaml"
     scenario.write_text(f"robots:\n- file: {wrapper}\noperational_frames:\n- frame: flange\n")
     result = subprocess.run(
-        [sys.executable, "-m", "diagrams.cli", "run", str(scenario), "--out", str(tmp_path / "out")],
+        [sys.executable, "-m", "opspace.diagrams.cli", "run", str(scenario), "--out", str(tmp_path / "out")],
         capture_output=True,
         text=True,
         timeout=120,

@@ -12,9 +12,9 @@ import pathlib
 import numpy as np
 import pytest
 
-from diagrams.robot import make_controller_plant
-from diagrams.scenario import RobotConfig, load_scenario
-from systems.operational_frames import OperationalFrameConfig, OperationalFrames
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.scenario import RobotConfig, load_scenario
+from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames
 
 mujoco = pytest.importorskip("mujoco", reason="MuJoCo is not installed (the bench extra: pip install -e .[bench])")
 

@@ -6,7 +6,7 @@ from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RotationMatrix
 from pydrake.multibody.tree import MultibodyForces
 
-from systems.operational_space import (
+from opspace.systems.operational_space import (
     bounded_inverse,
     direction_indices,
     dynamically_consistent_inverse,
@@ -210,7 +210,7 @@ def test_theorem_1_bounds_hold_for_random_macro_micro_matrices():
     Schur complement of the macro block: three separate computations. The identity they rest on,
     Λ⁻¹ − Λ_μ⁻¹ = W S⁻¹ Wᵀ, is checked too. Tolerances: rounding (1e-9 relative).
     """
-    from systems.operational_space import reduced_effective_inertia
+    from opspace.systems.operational_space import reduced_effective_inertia
 
     rng = np.random.default_rng(8)
     for n, micro, m in [(6, [3, 4, 5], 3), (9, [6, 7, 8], 3), (12, [6, 7, 8, 9, 10, 11], 6)]:
@@ -236,7 +236,7 @@ def test_load_wrench_equals_drake_inverse_dynamics_of_the_free_object():
     from pydrake.multibody.plant import MultibodyPlant
     from pydrake.multibody.tree import MultibodyForces, SpatialInertia, UnitInertia
 
-    from systems.operational_space import load_wrench
+    from opspace.systems.operational_space import load_wrench
 
     plant = MultibodyPlant(0.0)
     M_BBo_B = SpatialInertia(2.5, [0.03, -0.02, 0.05], UnitInertia(0.02, 0.03, 0.04, 0.002, -0.001, 0.003))

@@ -47,8 +47,8 @@ def test_build_diagram_is_its_public_steps(name):
     from pydrake.systems.analysis import Simulator
     from pydrake.systems.framework import DiagramBuilder
 
-    from diagrams.builder import AddLoggers, AddOperationalSpaceController, AddSimulatedStation, build_diagram
-    from diagrams.scenario import load_scenario
+    from opspace.diagrams.builder import AddLoggers, AddOperationalSpaceController, AddSimulatedStation, build_diagram
+    from opspace.diagrams.scenario import load_scenario
 
     scenario = load_scenario(name, ["duration=0.05"])
     builder = DiagramBuilder()

@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from diagrams.robot import make_controller_plant
-from diagrams.run import run_scenario
-from diagrams.scenario import RobotConfig, TrajectoryConfig, load_scenario
-from systems.operational_frames import OperationalFrameConfig, OperationalFrames
-from systems.operational_space import dynamically_consistent_inverse, inverse_mass_matrix, kinetic_energy_matrix
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.run import run_scenario
+from opspace.diagrams.scenario import RobotConfig, TrajectoryConfig, load_scenario
+from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames
+from opspace.systems.operational_space import dynamically_consistent_inverse, inverse_mass_matrix, kinetic_energy_matrix
 
 IIWA = "package://opspace_models/iiwa14/iiwa14.urdf"
 

@@ -9,12 +9,12 @@ import zlib
 
 import pytest
 
-from diagrams.builder import build_diagram
-from diagrams.scenario import builtin_scenarios, load_scenario
-from reports import report
-from reports.diagram_drawing import diagram_structure, draw_block_diagram, topological_layers
-from reports.pages import text_page
-from reports.report import REPORT_FILE, Section, build_report
+from opspace.diagrams.builder import build_diagram
+from opspace.diagrams.scenario import builtin_scenarios, load_scenario
+from opspace.reports import report
+from opspace.reports.diagram_drawing import diagram_structure, draw_block_diagram, topological_layers
+from opspace.reports.pages import text_page
+from opspace.reports.report import REPORT_FILE, Section, build_report
 
 SHORT = ["duration=0.3"]  # enough for every page to have data; keeps each run well under a second
 PAGES_PER_SCENARIO = 4  # overview and drawing, tracking (and force), joint torques, metrics
@@ -275,15 +275,15 @@ def test_redundancy_section(tmp_path, monkeypatch):
     """
     import numpy as np
 
-    import diagrams.scenario
-    from reports.inertia_study import MACRO_MICRO_MODELS, theorem1_study
+    import opspace.diagrams.scenario
+    from opspace.reports.inertia_study import MACRO_MICRO_MODELS, theorem1_study
 
     name = "test_dextrous_planar"
     (tmp_path / "scenarios").mkdir()
     scenario_file = tmp_path / "scenarios" / f"{name}.yaml"
     scenario_file.write_text(DEXTROUS_SCENARIO)
     builtins = builtin_scenarios() | {name: scenario_file}
-    monkeypatch.setattr(diagrams.scenario, "builtin_scenarios", lambda: dict(builtins))
+    monkeypatch.setattr(opspace.diagrams.scenario, "builtin_scenarios", lambda: dict(builtins))
     monkeypatch.setattr(report, "builtin_scenarios", lambda: dict(builtins))
     monkeypatch.setattr(report, "SECTIONS", [report.redundancy_sections])
     monkeypatch.setattr(report, "REDUNDANCY_THEOREM1_SAMPLES", REDUNDANCY_SAMPLES)
@@ -404,8 +404,8 @@ def independent_efforts(folder):
     import numpy as np
     from pydrake.multibody.tree import JacobianWrtVariable
 
-    from diagrams.robot import make_controller_plant, robot_instance
-    from systems.operational_space import SPATIAL_DIRECTIONS
+    from opspace.diagrams.robot import make_controller_plant, robot_instance
+    from opspace.systems.operational_space import SPATIAL_DIRECTIONS
 
     scenario = load_scenario(str(folder / "scenario.yaml"))
     log = np.load(folder / "log.npz")
@@ -543,10 +543,10 @@ def expected_count_cells(model_file: str) -> list[str]:
     """The operation-count table's cells, row by row (a model's name on its first row only), from
     `analyze_tree_kinematics` on the model as `opspace tree` loads it (default effectors), each
     count asked of the SymbolicKinematics directly."""
-    from diagrams.tree import load_tree_plant
-    from systems.expression_graph import OperationCount
-    from systems.symbolic_kinematics import analyze_tree_kinematics
-    from systems.topology import TreeTopology
+    from opspace.diagrams.tree import load_tree_plant
+    from opspace.systems.expression_graph import OperationCount
+    from opspace.systems.symbolic_kinematics import analyze_tree_kinematics
+    from opspace.systems.topology import TreeTopology
 
     analysis = analyze_tree_kinematics(TreeTopology.FromPlant(load_tree_plant(model_file)))
 
@@ -691,9 +691,9 @@ def test_tree_drawing_has_a_box_per_body_and_a_line_per_joint():
     from matplotlib.figure import Figure
     from pydrake.multibody.tree import BodyIndex
 
-    from diagrams.tree import load_tree_plant
-    from reports.tree_study import draw_jacobian_blocks, draw_topology
-    from systems.topology import TreeTopology
+    from opspace.diagrams.tree import load_tree_plant
+    from opspace.reports.tree_study import draw_jacobian_blocks, draw_topology
+    from opspace.systems.topology import TreeTopology
 
     plant = load_tree_plant(FIVE_LINK_TREE)
     topology = TreeTopology.FromPlant(plant)
@@ -724,7 +724,7 @@ def test_singularity_section_shows_the_saved_study_and_the_contact_loss_runs(tmp
     peak force (its metrics.json), formatted as the tables format them."""
     import numpy as np
 
-    from reports.singularity_study import load_studies
+    from opspace.reports.singularity_study import load_studies
 
     monkeypatch.setattr(report, "SINGULARITY_SAMPLES", 100)
     path = build_report(

@@ -4,11 +4,11 @@ noise and quantisation (`sensors`), and integral action (`servo.tasks[*].ki`).""
 import numpy as np
 import pytest
 
-from diagrams.builder import build_diagram
-from diagrams.robot import InertialErrors, make_controller_plant
-from diagrams.run import run_scenario
-from diagrams.scenario import ControllerModelConfig, PayloadConfig, RobotConfig, load_scenario
-from systems.measurement_noise import MeasurementNoise
+from opspace.diagrams.builder import build_diagram
+from opspace.diagrams.robot import InertialErrors, make_controller_plant
+from opspace.diagrams.run import run_scenario
+from opspace.diagrams.scenario import ControllerModelConfig, PayloadConfig, RobotConfig, load_scenario
+from opspace.systems.measurement_noise import MeasurementNoise
 
 IIWA = RobotConfig(name="iiwa", file="package://opspace_models/iiwa14/iiwa14.urdf")
 Q = np.array([0.3, 0.7, -0.4, -1.3, 0.5, 0.9, -0.2])
@@ -186,8 +186,8 @@ def test_the_report_robustness_section_is_made_of_ordinary_runs(tmp_path):
     scenario.yaml reproduces the setting it shows, and its figures are that run's metrics."""
     import re
 
-    from reports import robustness_study
-    from reports.report import ReportContext, build_report
+    from opspace.reports import robustness_study
+    from opspace.reports.report import ReportContext, build_report
 
     path = build_report(
         out_dir=tmp_path,

@@ -7,8 +7,8 @@ import zlib
 
 import numpy as np
 
-from diagrams import cli
-from reports.run_report import RUN_REPORT_FILE
+from opspace.diagrams import cli
+from opspace.reports.run_report import RUN_REPORT_FILE
 
 INERTIA = '<inertial><mass value="{m}"/><inertia ixx="{i}" iyy="{i}" izz="{i}" ixy="0" ixz="0" iyz="0"/></inertial>'
 # A robot this repository does not ship: a 3-DoF arm written here, without transmissions.

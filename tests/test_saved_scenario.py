@@ -8,7 +8,7 @@ period is the builder's, not a setting that the saved file could misstate.
 import numpy as np
 import yaml
 
-from diagrams import cli
+from opspace.diagrams import cli
 
 # A held object with the allocator and the dextrous section, model errors drawn from a seed, and
 # noisy sensors: every setting the builder derives something from.

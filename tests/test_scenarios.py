@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from diagrams.run import run_scenario
-from diagrams.scenario import builtin_scenarios, load_scenario, save_scenario
+from opspace.diagrams.run import run_scenario
+from opspace.diagrams.scenario import builtin_scenarios, load_scenario, save_scenario
 
 
 @pytest.mark.parametrize("name", sorted(builtin_scenarios()))

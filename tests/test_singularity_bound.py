@@ -10,12 +10,12 @@ import xml.etree.ElementTree as ElementTree
 import numpy as np
 import pytest
 
-from diagrams.robot import make_controller_plant
-from diagrams.run import run_scenario
-from diagrams.scenario import RobotConfig, load_scenario
-from systems.estimator import DynamicParameterEstimator, DynamicParameterEstimatorConfig
-from systems.operational_frames import OperationalFrameConfig, OperationalFrames
-from systems.servo import OperationalSpaceServo, OperationalSpaceServoConfig, TaskGainsConfig
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.run import run_scenario
+from opspace.diagrams.scenario import RobotConfig, load_scenario
+from opspace.systems.estimator import DynamicParameterEstimator, DynamicParameterEstimatorConfig
+from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames
+from opspace.systems.servo import OperationalSpaceServo, OperationalSpaceServoConfig, TaskGainsConfig
 
 PUMA_URDF = pathlib.Path(__file__).parents[1] / "models" / "puma560" / "puma560.urdf"
 UR5_PACKAGE = pathlib.Path(__file__).parent / "data" / "third_party" / "ur_description"

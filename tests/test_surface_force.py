@@ -15,9 +15,9 @@ from pydrake.multibody.plant import CalcContactFrictionFromSurfaceProperties
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.analysis import Simulator
 
-from diagrams.builder import build_diagram
-from diagrams.run import run_scenario
-from diagrams.scenario import load_scenario
+from opspace.diagrams.builder import build_diagram
+from opspace.diagrams.run import run_scenario
+from opspace.diagrams.scenario import load_scenario
 
 pytestmark = pytest.mark.slow  # each test simulates seconds of a scenario
 

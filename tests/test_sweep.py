@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from pypdf import PdfReader
 
-from diagrams import cli
-from diagrams.scenario import load_scenario
-from diagrams.sweep import (
+from opspace.diagrams import cli
+from opspace.diagrams.scenario import load_scenario
+from opspace.diagrams.sweep import (
     SWEEP_DIR,
     SWEEP_RESOLVED,
     SWEEP_TABLE,
@@ -25,9 +25,9 @@ from diagrams.sweep import (
     read_sweep_table,
     run_sweep,
 )
-from reports import report
-from reports.report import build_report
-from reports.sweep_page import SWEEP_REPORT_FILE
+from opspace.reports import report
+from opspace.reports.report import build_report
+from opspace.reports.sweep_page import SWEEP_REPORT_FILE
 
 SHORT = "duration=0.1"  # 100 servo ticks: enough for every metric, well under a second per run
 GAIN_GRID = """\

@@ -16,10 +16,10 @@ import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.symbolic import Expression, Variable
 
-from diagrams.robot import make_controller_plant
-from diagrams.scenario import RobotConfig
-from systems.expression_graph import ADD, CONST, ExpressionGraph, OperationCount, snap
-from systems.symbolic_kinematics import (
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.scenario import RobotConfig
+from opspace.systems.expression_graph import ADD, CONST, ExpressionGraph, OperationCount, snap
+from opspace.systems.symbolic_kinematics import (
     DEFAULT_TOLERANCE,
     analyze_tree_kinematics,
     derive_kinematics,
@@ -27,7 +27,7 @@ from systems.symbolic_kinematics import (
     derive_submodel_plant_kinematics,
     derive_tree_kinematics,
 )
-from systems.topology import TreeTopology
+from opspace.systems.topology import TreeTopology
 
 # The closed forms and Drake's double kinematics differ by round-off only (the snapped values are
 # ~1e-16 noise); 1e-12 is the agreement the closed forms promise.
@@ -339,7 +339,7 @@ def test_rounded_angles_in_a_vendor_file_are_kept_not_snapped():
     """Kinova's Gen3 URDF (tests/data/third_party, unedited) writes π as rpy="3.1416": a real 7.3e-6
     rad rotation, not round-off. The default tolerance keeps it (the closed form stays exact); a
     tolerance of 1e-4 snaps it, shrinks the trees and moves the kinematics by about as much."""
-    from diagrams.tree import analyze_model
+    from opspace.diagrams.tree import analyze_model
 
     package = "kortex_description"
     root = os.path.join(os.path.dirname(__file__), "data", "third_party", package)

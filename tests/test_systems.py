@@ -8,18 +8,18 @@ from pydrake.common.eigen_geometry import AngleAxis
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.systems.analysis import Simulator
 
-from diagrams.robot import make_controller_plant
-from diagrams.scenario import RobotConfig
-from systems.estimator import DynamicParameterEstimator, DynamicParameterEstimatorConfig
-from systems.operational_frames import OperationalFrameConfig, resolve_frame
-from systems.operational_space import operational_space_model
-from systems.pose_trajectory_source import (
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.scenario import RobotConfig
+from opspace.systems.estimator import DynamicParameterEstimator, DynamicParameterEstimatorConfig
+from opspace.systems.operational_frames import OperationalFrameConfig, resolve_frame
+from opspace.systems.operational_space import operational_space_model
+from opspace.systems.pose_trajectory_source import (
     MakeSampledPoseTrajectorySource,
     PoseTrajectory,
     PoseTrajectorySource,
     minimum_jerk,
 )
-from systems.servo import (
+from opspace.systems.servo import (
     DESIRED_MOTION_SIZE,
     STATUS_NON_FINITE_HELD,
     STATUS_TORQUE_SATURATED,
@@ -251,7 +251,7 @@ def test_unknown_frame_hint_lists_the_frames_the_file_names(file):
     file order; none of Drake's (world, __model__, the frames Drake makes for joints)."""
     import xml.etree.ElementTree as ElementTree
 
-    from diagrams.robot import make_parser, resolve_model_file
+    from opspace.diagrams.robot import make_parser, resolve_model_file
 
     plant = make_controller_plant(RobotConfig(name="left", file=file))
     root = ElementTree.parse(resolve_model_file(make_parser(plant), file)).getroot()

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
 
-from diagrams.robot import make_controller_plant
-from diagrams.scenario import RobotConfig
-from reports.inertia_study import MACRO_MICRO_MODELS, moving_bodies, theorem1_study, within_bounds
-from systems.operational_space import SPATIAL_DIRECTIONS, reduced_effective_inertia
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.scenario import RobotConfig
+from opspace.reports.inertia_study import MACRO_MICRO_MODELS, moving_bodies, theorem1_study, within_bounds
+from opspace.systems.operational_space import SPATIAL_DIRECTIONS, reduced_effective_inertia
 
 SAMPLES = 1000  # configurations, each with its own random mass distribution
 SUBSAMPLE = 100  # for the checks that recompute with Drake or numpy
@@ -163,8 +163,8 @@ def gantry_carrying_puma():
     from pydrake.math import RigidTransform
     from pydrake.multibody.plant import MultibodyPlant
 
-    from diagrams.robot import make_parser
-    from systems.operational_frames import OperationalFrameConfig, OperationalFrames
+    from opspace.diagrams.robot import make_parser
+    from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames
 
     def link(name, mass):
         return (

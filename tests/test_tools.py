@@ -17,12 +17,12 @@ from pydrake.geometry import AddCompliantHydroelasticProperties, ProximityProper
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.analysis import Simulator
 
-from diagrams import cli
-from diagrams.builder import build_diagram
-from diagrams.robot import make_controller_plant
-from diagrams.run import collect_log, compute_metrics, run_scenario, torque_sign_flip_fraction
-from diagrams.scenario import load_scenario
-from systems.operational_space import force_gain_limit
+from opspace.diagrams import cli
+from opspace.diagrams.builder import build_diagram
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.run import collect_log, compute_metrics, run_scenario, torque_sign_flip_fraction
+from opspace.diagrams.scenario import load_scenario
+from opspace.systems.operational_space import force_gain_limit
 
 THIRD_PARTY = pathlib.Path(__file__).parent / "data" / "third_party"
 UR5_URDF = "urdf/ur5_robot.urdf"
@@ -277,7 +277,7 @@ def _stripped_puma(tmp_path) -> pathlib.Path:
     the ft_sensor weld then has no contact geometry beyond it."""
     import re
 
-    import models
+    from opspace import models
 
     text = (pathlib.Path(models.PACKAGE_XML).parent / "puma560" / "puma560.urdf").read_text()
     for name in ("tool_sensor", "tool_stem", "tool_tip_sphere"):

@@ -15,10 +15,10 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import DiscreteContactApproximation, MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable, JointIndex
 
-from diagrams.robot import make_controller_plant
-from diagrams.scenario import RobotConfig
-from diagrams.tree import tree_report_text
-from systems.topology import TreeTopology
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.scenario import RobotConfig
+from opspace.diagrams.tree import tree_report_text
+from opspace.systems.topology import TreeTopology
 
 # Kinematics of the same chain computed two ways: round-off of a dozen 3x3 products (~1e-16).
 KINEMATICS_TOLERANCE = 1e-12

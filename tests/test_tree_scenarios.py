@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from diagrams.run import run_scenario
-from diagrams.scenario import load_scenario
-from systems.allocator import STATUS_EXACT
-from systems.topology import TreeTopology
+from opspace.diagrams.run import run_scenario
+from opspace.diagrams.scenario import load_scenario
+from opspace.systems.allocator import STATUS_EXACT
+from opspace.systems.topology import TreeTopology
 
 pytestmark = pytest.mark.slow  # each test simulates seconds of a scenario
 
@@ -75,7 +75,7 @@ def test_the_allocated_torque_holds_the_null_space_terms_once(dextrous):
     computations of the same products, κ(A) ≈ 1e3)."""
     from pydrake.systems.analysis import Simulator
 
-    from diagrams.builder import build_diagram
+    from opspace.diagrams.builder import build_diagram
 
     scenario = load_scenario("torso_bimanual_object", [] if dextrous else ["dextrous=null"])
     built = build_diagram(scenario=scenario)

@@ -12,9 +12,9 @@ import pathlib
 import numpy as np
 import pytest
 
-from diagrams.robot import make_controller_plant
-from diagrams.run import run_scenario
-from diagrams.scenario import RobotConfig, load_scenario
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.run import run_scenario
+from opspace.diagrams.scenario import RobotConfig, load_scenario
 
 THIRD_PARTY = pathlib.Path(__file__).parent / "data" / "third_party"
 ROBOTS = {

@@ -20,10 +20,10 @@ import pytest
 from pydrake.geometry import Role
 from pydrake.systems.analysis import Simulator
 
-from diagrams.builder import build_diagram, reference_lookahead
-from diagrams.run import run_scenario
-from diagrams.scenario import load_scenario
-from diagrams.visualization import FORCES_PATH, FRAMES_PATH, MakeMeshcat, force_drawing_scale
+from opspace.diagrams.builder import build_diagram, reference_lookahead
+from opspace.diagrams.run import run_scenario
+from opspace.diagrams.scenario import load_scenario
+from opspace.diagrams.visualization import FORCES_PATH, FRAMES_PATH, MakeMeshcat, force_drawing_scale
 
 CHROMIUM_FLAGS = [
     "--headless",
@@ -305,7 +305,7 @@ def test_runs_write_replay_html_beside_their_results(tmp_path):
 
 
 def test_run_with_meshcat_prints_the_live_viewer_url(tmp_path, capsys):
-    from diagrams import cli
+    from opspace.diagrams import cli
 
     out = tmp_path / "live"
     code = cli.main(["run", "puma_free_motion", "--set", "duration=0.05", "--out", str(out), "--meshcat", "--quiet"])

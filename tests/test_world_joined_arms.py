@@ -4,11 +4,11 @@ redundant arm with a mimic-joint gripper, carrying one box (issue 8's scenario).
 import numpy as np
 import pytest
 
-from diagrams.builder import initial_frame_poses, object_frames
-from diagrams.robot import make_controller_plant
-from diagrams.run import run_scenario
-from diagrams.scenario import load_scenario
-from systems.operational_frames import OperationalFrames
+from opspace.diagrams.builder import initial_frame_poses, object_frames
+from opspace.diagrams.robot import make_controller_plant
+from opspace.diagrams.run import run_scenario
+from opspace.diagrams.scenario import load_scenario
+from opspace.systems.operational_frames import OperationalFrames
 
 pytestmark = pytest.mark.slow
 
