@@ -42,6 +42,7 @@ def test_held_object_tracks_within_the_squeeze_band(tmp_path):
     assert number(r"largest \|τ\|/τ_limit: ([0-9.]+)", out) < 1.0
 
 
+@pytest.mark.slow
 def test_tree_names_the_shared_trunk(tmp_path):
     out = run_example("tree.py", tmp_path)
     urdf = (pathlib.Path(__file__).resolve().parent.parent / "models" / "tree" / "torso_bimanual.urdf").read_text()

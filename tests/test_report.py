@@ -137,6 +137,7 @@ def test_report_pages_of_every_builtin_scenario(tmp_path, name):
         assert same(json.loads(shown), value), (key, shown, value)
 
 
+@pytest.mark.slow
 def test_drawing_without_graphviz(tmp_path, monkeypatch):
     monkeypatch.setattr(shutil, "which", lambda name, *args, **kwargs: None)
 
@@ -756,6 +757,7 @@ def test_singularity_section_shows_the_saved_study_and_the_contact_loss_runs(tmp
         assert f"{metrics['force_measured_max']:.1f}" in runs, label
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(shutil.which("dot") is None, reason="Graphviz's dot is not on PATH (.ci/run installs it with apt)")
 def test_graphviz_drawing_is_embedded_at_its_own_resolution(tmp_path):
     """With dot on PATH the overview page shows Graphviz's drawing, port names included, and the

@@ -76,6 +76,7 @@ def make_run(tmp_path, capsys):
 RUN_PAGES = 5  # overview and block diagram, tracking (path and errors), joint positions, torques, metrics
 
 
+@pytest.mark.slow
 def test_report_of_a_run_of_a_robot_we_do_not_ship(tmp_path, capsys):
     run, _ = make_run(tmp_path, capsys)
     code = cli.main(["report", str(run), "--out", str(tmp_path / "report")])
@@ -99,6 +100,7 @@ def test_report_of_a_run_of_a_robot_we_do_not_ship(tmp_path, capsys):
     assert not list((tmp_path / "report").glob(".*partial"))
 
 
+@pytest.mark.slow
 def test_the_report_reads_the_run_folder_alone(tmp_path, capsys):
     """With the robot's files gone the run folder still reports: its pages come from
     scenario.yaml, log.npz and metrics.json; the log names the joints, and what needs the model

@@ -124,6 +124,7 @@ def test_bad_spec_is_one_line_naming_the_setting(tmp_path, capsys, text, message
     assert code == 2 and len(lines) == 1 and message in lines[0], err
 
 
+@pytest.mark.slow
 def test_a_failed_variation_is_reported_and_kept_apart_and_a_rerun_skips_finished_ones(tmp_path, capsys):
     # kv of the wrong shape passes the loader and fails when the servo is built (on the worker);
     # kp = NaN is refused when the variation is resolved, before any run.
