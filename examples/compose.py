@@ -15,6 +15,7 @@ which the script compares with the measured error.
 """
 
 import numpy as np
+from pydrake.math import RotationMatrix
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
@@ -56,10 +57,8 @@ def main(duration: float = 1.5) -> dict:
     frames = OperationalFrames(plant, controller.frames)
     R, p = frames.pose(context, 0)
     X_d = controller.initial_poses[0]
-    R_error = R @ X_d.rotation().matrix().T
-    angle = np.arccos(np.clip(0.5 * (np.trace(R_error) - 1.0), -1.0, 1.0))
-    axis = np.array([R_error[2, 1] - R_error[1, 2], R_error[0, 2] - R_error[2, 0], R_error[1, 0] - R_error[0, 1]])
-    rotation = axis * angle / (2.0 * np.sin(angle)) if angle > 1e-12 else 0.5 * axis
+    error = (RotationMatrix(R) @ X_d.rotation().inverse()).ToAngleAxis()  # Drake's log(R R_dᵀ)
+    rotation = error.angle() * error.axis()
     measured = np.r_[rotation, p - X_d.translation()]
 
     # Predicted: e = J A⁻¹ τ_d / k_p at the measured configuration (Drake's J and A).
