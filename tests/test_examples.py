@@ -52,3 +52,15 @@ def test_tree_names_the_shared_trunk(tmp_path):
     for joint in shared:
         assert f'<joint name="{joint}"' in urdf
     assert "whole tree" in out and "sum of sub-models" in out
+
+
+def test_compose_settles_at_the_closed_form_error(tmp_path):
+    out = run_example("compose.py", tmp_path)
+    # At rest under a constant joint disturbance the servo's equilibrium is e = J A⁻¹ τ_d / k_p
+    # exactly; the measured error differs only by the second-order difference between the
+    # servo's orientation error and the rotation vector (~angle², 1.5 mrad here: ~1e-6 relative)
+    # and the residual motion after 1.5 s (poles at −20/s). Measured 1.1e-11.
+    assert number(r"relative difference: ([0-9.e+-]+)", out) < 1e-6
+    # and the disturbance does displace the tool point by millimetres (the check is not vacuous)
+    position = re.search(r"measured error: .*position \[([^\]]+)\] mm", out).group(1).split()
+    assert max(abs(float(value)) for value in position) > 0.5
