@@ -22,7 +22,8 @@ import numpy as np
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.parsing import ModelDirectives, ProcessModelDirectives
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlant
-from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
+from pydrake.symbolic import Variable, floor, if_then_else, logical_or
+from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import (
     Adder,
     ConstantVectorSource,
@@ -30,6 +31,8 @@ from pydrake.systems.primitives import (
     MatrixGain,
     Multiplexer,
     PassThrough,
+    Saturation,
+    SymbolicVectorSystem,
     TrajectorySource,
 )
 from pydrake.trajectories import PiecewisePolynomial
@@ -54,7 +57,7 @@ from opspace.systems.estimator import DynamicParameterEstimator
 from opspace.systems.measurement_noise import MeasurementNoise
 from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
 from opspace.systems.pose_trajectory_source import MakeSampledPoseTrajectorySource, PoseTrajectory
-from opspace.systems.servo import STATUS_TORQUE_SATURATED, OperationalSpaceServo
+from opspace.systems.servo import OperationalSpaceServo
 from opspace.systems.wrist_force_sensor import WristForceSensor, bodies_beyond
 
 
@@ -101,7 +104,7 @@ class BuiltDiagram:
     controller: OperationalSpaceController = None
 
 
-class EffortLimits(LeafSystem):
+class EffortLimits(Diagram):
     """The last stage before the plant: Γ within the effort limits, and the status of that Γ.
 
     .. pydrake_system::
@@ -121,27 +124,42 @@ class EffortLimits(LeafSystem):
     Γ is part of the command), when the servo clamped its own share; the controller's other bits
     as they are (bit 1: a non-finite input held). With an allocator the servo's Γ is not the
     plant's and its bit 0 is not passed on. Stateless: both outputs follow their inputs.
+
+    It is evaluated at every plant step, so it is made of Drake's C++ systems alone: a
+    `Saturation` (or a `PassThrough` when not clamping) for Γ, and a `SymbolicVectorSystem` for
+    the status bits (for status s and beyond b: s | b, or (s & ~1) | b without the servo's bit).
     """
 
     def __init__(self, *, lower: np.ndarray, upper: np.ndarray, clamp: bool, controller_drives: bool):
         super().__init__()
+        lower, upper = np.asarray(lower, float), np.asarray(upper, float)
         n = len(lower)
-        self._lower, self._upper, self._clamp = np.asarray(lower, float), np.asarray(upper, float), bool(clamp)
-        self._keep = ~0 if controller_drives else ~STATUS_TORQUE_SATURATED
-        self._force_port = self.DeclareVectorInputPort(name="generalized_force", size=n)
-        self._status_port = self.DeclareVectorInputPort(name="controller_status", size=1)
-        self.DeclareVectorOutputPort("generalized_force", BasicVector(n), self._calc_force)
-        self.DeclareVectorOutputPort("status", BasicVector(1), self._calc_status)
-
-    def _calc_force(self, context, output):
-        Gamma = self._force_port.Eval(context)
-        output.SetFromVector(np.clip(Gamma, self._lower, self._upper) if self._clamp else Gamma)
-
-    def _calc_status(self, context, output):
-        Gamma = self._force_port.Eval(context)
-        beyond = bool(np.any(Gamma > self._upper) or np.any(Gamma < self._lower))
-        status = int(self._status_port.Eval(context)[0]) & self._keep
-        output.SetAtIndex(0, float(status | (STATUS_TORQUE_SATURATED if beyond else 0)))
+        builder = DiagramBuilder()
+        force = builder.AddSystem(Saturation(lower, upper) if clamp else PassThrough(n))
+        force.set_name("clamp" if clamp else "pass_through")
+        Gamma = [Variable(f"Gamma_{i}") for i in range(n)]
+        status = Variable("controller_status")
+        beyond = [Gamma[i] > upper[i] for i in range(n) if np.isfinite(upper[i])]
+        beyond += [Gamma[i] < lower[i] for i in range(n) if np.isfinite(lower[i])]
+        # The status bits are small non-negative integers held as doubles: s & ~1 = 2 ⌊s/2⌋.
+        without_bit = 2.0 * floor(status / 2.0)
+        kept = status if controller_drives else without_bit
+        if beyond:
+            beyond_any = beyond[0] if len(beyond) == 1 else logical_or(*beyond)
+            bits = if_then_else(beyond_any, without_bit + 1.0, kept)
+        else:
+            bits = kept
+        stage = builder.AddSystem(SymbolicVectorSystem(input=[*Gamma, status], output=[bits]))
+        stage.set_name("status_bits")
+        inputs = builder.AddSystem(Multiplexer([n, 1]))
+        inputs.set_name("status_inputs")
+        builder.Connect(inputs.get_output_port(), stage.get_input_port())
+        builder.ExportInput(force.get_input_port(), "generalized_force")
+        builder.ConnectInput("generalized_force", inputs.get_input_port(0))
+        builder.ExportInput(inputs.get_input_port(1), "controller_status")
+        builder.ExportOutput(force.get_output_port(), "generalized_force")
+        builder.ExportOutput(stage.get_output_port(), "status")
+        builder.BuildInto(self)
 
 
 def initial_frame_poses(controller_plant, frames: list[OperationalFrameConfig]) -> list[RigidTransform]:

@@ -18,8 +18,8 @@ import math
 import numpy as np
 from pydrake.geometry import Cylinder, Meshcat, MeshcatParams, MeshcatVisualizer, MeshcatVisualizerParams, Rgba
 from pydrake.math import RigidTransform, RotationMatrix
-from pydrake.systems.framework import LeafSystem
 
+from opspace.systems.leaf_system import LeafSystemWithoutWitnesses
 from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames
 from opspace.systems.servo import DESIRED_MOTION_SIZE, DESIRED_POSITION, DESIRED_ROTATION
 
@@ -51,7 +51,7 @@ def MakeMeshcat(*, live: bool) -> Meshcat:
         drake_log.setLevel(level)
 
 
-class OperationalFrameIllustration(LeafSystem):
+class OperationalFrameIllustration(LeafSystemWithoutWitnesses):
     """Draws each operational frame's desired and actual pose as triads, and its force vectors.
 
     .. pydrake_system::

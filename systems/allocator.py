@@ -5,11 +5,11 @@ import math
 
 import numpy as np
 from pydrake.math import RollPitchYaw
-from pydrake.systems.framework import LeafSystem
 
 from opspace.systems.compiled_kernel import COMPILED_SETTINGS, load_active_set_solver, load_kernel
 from opspace.systems.force_allocation import AllocationStatus, InternalWrenchMap, MinimumEffortQP, effort_weights
 from opspace.systems.joints import joint_effort_limits
+from opspace.systems.leaf_system import LeafSystemWithoutWitnesses
 from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
 from opspace.systems.operational_space import SPATIAL_DIRECTIONS
 
@@ -97,7 +97,7 @@ def chain_velocity_indices(plant, frame) -> np.ndarray:
     return np.array(sorted(indices), dtype=int)
 
 
-class AugmentedObjectAllocator(LeafSystem):
+class AugmentedObjectAllocator(LeafSystemWithoutWitnesses):
     """Splits the augmented object's operational force F⊕ among N effectors with minimum effort.
 
     .. pydrake_system::

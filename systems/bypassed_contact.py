@@ -6,12 +6,13 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults
 from pydrake.multibody.tree import BodyIndex
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
 
+from opspace.systems.leaf_system import LeafSystemWithoutWitnesses
 from opspace.systems.wrist_force_sensor import bodies_beyond
 
 
-class BypassedContactForce(LeafSystem):
+class BypassedContactForce(LeafSystemWithoutWitnesses):
     """For each wrist sensor, the contact force the environment applies to its robot before it.
 
     .. pydrake_system::

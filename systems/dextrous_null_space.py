@@ -5,9 +5,9 @@ import math
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem
 
 from opspace.systems.joints import joint_effort_limits, one_dof_joint_indices
+from opspace.systems.leaf_system import LeafSystemWithoutWitnesses
 from opspace.systems.operational_space import (
     OperationalSpaceModel,
     joint_limit_potential_gradient,
@@ -45,7 +45,7 @@ class DextrousNullSpaceConfig:
     projector: str = "dynamically_consistent"
 
 
-class DextrousNullSpace(LeafSystem):
+class DextrousNullSpace(LeafSystemWithoutWitnesses):
     """Joint torques from the null space associated with J̄ that keep the micro joints dextrous.
 
     .. pydrake_system::

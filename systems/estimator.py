@@ -4,9 +4,9 @@ import dataclasses
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem
 
 from opspace.systems.compiled_kernel import COMPILED_SETTINGS, load_kernel
+from opspace.systems.leaf_system import LeafSystemWithoutWitnesses
 from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames
 from opspace.systems.operational_space import OperationalSpaceModel, operational_space_model
 
@@ -82,7 +82,7 @@ def singularity_bound(plant, frames: OperationalFrames, config: DynamicParameter
     return float(mass), float(length)
 
 
-class DynamicParameterEstimator(LeafSystem):
+class DynamicParameterEstimator(LeafSystemWithoutWitnesses):
     """Evaluates the operational-space model (J, Λ, J̄, N_T, g, p) at a low rate and holds it.
 
     .. pydrake_system::

@@ -3,10 +3,12 @@
 import math
 
 import numpy as np
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
+
+from opspace.systems.leaf_system import LeafSystemWithoutWitnesses
 
 
-class MeasurementNoise(LeafSystem):
+class MeasurementNoise(LeafSystemWithoutWitnesses):
     """What a sensor reports of a signal: y = Q(u + σ ⊙ w), w ~ N(0, I), held per sample.
 
     .. pydrake_system::

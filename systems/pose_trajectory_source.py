@@ -6,10 +6,11 @@ import bisect
 
 import numpy as np
 from pydrake.math import RigidTransform
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial, PiecewisePose
 
+from opspace.systems.leaf_system import LeafSystemWithoutWitnesses
 from opspace.systems.servo import DESIRED_MOTION_SIZE
 
 
@@ -103,7 +104,7 @@ class PoseTrajectory:
         return PiecewisePolynomial.ZeroOrderHold(ticks - 0.5 * period, samples)
 
 
-class PoseTrajectorySource(LeafSystem):
+class PoseTrajectorySource(LeafSystemWithoutWitnesses):
     """A `PoseTrajectory` as a Drake source, exact at any time (one Python call per evaluation).
 
     .. pydrake_system::

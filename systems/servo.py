@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import LeafSystem
 
 from opspace.systems.compiled_kernel import COMPILED_SETTINGS, CompiledServoLaw, load_kernel
 from opspace.systems.joints import joint_effort_limits
+from opspace.systems.leaf_system import LeafSystemWithoutWitnesses
 from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames
 from opspace.systems.operational_space import (
     SPATIAL_DIRECTIONS,
@@ -127,7 +127,7 @@ def _gain_matrix(values, name: str, R_WT: np.ndarray, rows: np.ndarray) -> np.nd
     return K[np.ix_(rows, rows)]
 
 
-class OperationalSpaceServo(LeafSystem):
+class OperationalSpaceServo(LeafSystemWithoutWitnesses):
     """Unified motion and active force control in operational space, eq. (3), (4), (6).
 
     .. pydrake_system::

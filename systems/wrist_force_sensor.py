@@ -6,8 +6,9 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialForce
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector
 
+from opspace.systems.leaf_system import LeafSystemWithoutWitnesses
 from opspace.systems.operational_space import cross3
 
 
@@ -28,7 +29,7 @@ def bodies_beyond(plant, joint) -> set:
     return carried
 
 
-class WristForceSensor(LeafSystem):
+class WristForceSensor(LeafSystemWithoutWitnesses):
     """The wrench a tool exerts on its environment, measured at the wrist of the simulated plant.
 
     .. pydrake_system::
