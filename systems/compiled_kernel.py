@@ -223,6 +223,7 @@ class CompiledKernel:
         ):
             return None
         out = self._model_out.copy()
+        out.flags.writeable = False  # the model is immutable: its arrays are views of this copy
         arrays = {name: out[part].reshape(shape) for name, part, shape in self._model_fields}
         offset = self._model_flags
         return OperationalSpaceModel(
@@ -400,8 +401,8 @@ class CompiledServoLaw:
             self._function = kernel.tick_function
             self._module_tick = None if kernel.module is None else kernel.module.tick
         # Where the servo has no such state (no integral action, not an object): scratch.
-        self._scratch_integral = np.zeros(m)
-        self._scratch_dynamics = np.zeros(m_stacked)
+        self.scratch_integral = np.zeros(m)
+        self.scratch_dynamics = np.zeros(m_stacked)
 
     def _pack(self, model) -> None:
         self._model_buffer[:] = np.concatenate(
@@ -432,8 +433,8 @@ class CompiledServoLaw:
             outputs = (self.Gamma, self.F, self._status, self.null_space_force, self.integral, self.effector_dynamics)
         else:
             outputs = tuple(outputs) + (None,) * (6 - len(outputs))
-            integral = self._scratch_integral if outputs[4] is None else outputs[4]
-            dynamics = self._scratch_dynamics if outputs[5] is None else outputs[5]
+            integral = self.scratch_integral if outputs[4] is None else outputs[4]
+            dynamics = self.scratch_dynamics if outputs[5] is None else outputs[5]
             outputs = (*outputs[:4], integral, dynamics)
         if self._module_tick is not None:
             inputs = (x, desired_motion, desired_wrench, measured_wrench)
@@ -448,6 +449,21 @@ class CompiledServoLaw:
                 outputs[5][:] = self.effector_dynamics
             outputs[2][0] = status
         return status
+
+    def tick_into(self, x, model, desired_motion, desired_wrench, measured_wrench, Gamma, F, status, N, integral, a):
+        """`tick` with every output given (Γ, F, status, null-space force, ∫e, effector
+        dynamics: the servo's discrete state, or `scratch_integral` / `scratch_dynamics` where
+        the servo has none): the servo's path at every tick. Returns the status bits."""
+        if model is not self._model:
+            self._pack(model)
+        if self._module_tick is not None:
+            return self._module_tick(
+                self._parameters, x, desired_motion, desired_wrench, measured_wrench, self._model_buffer,
+                Gamma, F, status, N, integral, a,
+            )  # fmt: skip
+        return self.tick(
+            x, model, desired_motion, desired_wrench, measured_wrench, outputs=(Gamma, F, status, N, integral, a)
+        )
 
     def _ctypes_tick(self, x, desired_motion, desired_wrench, measured_wrench, integral=None) -> int:
         inputs, (sx, sm, sd, ss) = self._inputs, self._slices

@@ -133,8 +133,9 @@ class DynamicParameterEstimator(LeafSystemWithoutWitnesses):
             self._kernel = load_kernel(plant, frames, setting="estimator.compiled")
         self._state_port = self.DeclareVectorInputPort(name="estimated_state", size=nx)
         initial = self._evaluate(0.0, plant.GetPositionsAndVelocities(self._plant_context))
-        self._model_index = self.DeclareAbstractState(AbstractValue.Make(initial))
-        self.DeclareStateOutputPort("operational_model", self._model_index)
+        model_index = self.DeclareAbstractState(AbstractValue.Make(initial))
+        self._model_index = int(model_index)
+        self.DeclareStateOutputPort("operational_model", model_index)
         self.DeclareInitializationUnrestrictedUpdateEvent(self._update)
         self.DeclarePeriodicUnrestrictedUpdateEvent(1.0 / config.rate, 0.0, self._update)
 
@@ -188,6 +189,6 @@ class DynamicParameterEstimator(LeafSystemWithoutWitnesses):
 
     def _update(self, context, state):
         x = self._state_port.Eval(context)
-        if not np.all(np.isfinite(x)):
+        if not np.isfinite(x).all():
             return  # keep the last model: a NaN state must not reach the servo's coefficients
-        state.get_mutable_abstract_state(int(self._model_index)).set_value(self._evaluate(context.get_time(), x))
+        state.get_mutable_abstract_state(self._model_index).set_value(self._evaluate(context.get_time(), x))

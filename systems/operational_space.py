@@ -161,9 +161,9 @@ class OperationalSpaceModel:
     bounded: bool
 
     def __post_init__(self):
-        for field in dataclasses.fields(self):
-            value = getattr(self, field.name)
-            if isinstance(value, np.ndarray):
+        for name in _MODEL_ARRAY_FIELDS:
+            value = getattr(self, name)
+            if isinstance(value, np.ndarray) and value.flags.writeable:
                 value.flags.writeable = False
 
     def __deepcopy__(self, memo):
@@ -193,6 +193,12 @@ class OperationalSpaceModel:
 
     def __copy__(self):
         return self
+
+
+# The fields that hold arrays (made read-only by __post_init__), in declaration order.
+_MODEL_ARRAY_FIELDS = tuple(
+    field.name for field in dataclasses.fields(OperationalSpaceModel) if field.type in ("np.ndarray", np.ndarray)
+)
 
 
 def operational_space_model(

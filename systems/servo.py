@@ -329,9 +329,10 @@ class OperationalSpaceServo(LeafSystemWithoutWitnesses):
         # discrete one, so that systems downstream (the allocator) initialize from it; it uses
         # the estimator's model as constructed (at the controller plant's default configuration,
         # the scenario's initial one).
-        self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
-        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / config.rate, 0.0, self._update)
         self._compiled = self._make_compiled_law(plant, frames)
+        self._tick = self._update if self._compiled is None else self._make_compiled_update()
+        self.DeclareInitializationUnrestrictedUpdateEvent(self._initialize)
+        self.DeclarePeriodicDiscreteUpdateEvent(1.0 / config.rate, 0.0, self._tick)
 
     # ---- compiled tick (systems/compiled_kernel.py): the same law as CalcControl, in C --------
     def _make_compiled_law(self, plant, frames):
@@ -395,31 +396,63 @@ class OperationalSpaceServo(LeafSystemWithoutWitnesses):
         """Whether the tick runs in a compiled kernel (see OperationalSpaceServoConfig.compiled)."""
         return self._compiled is not None
 
-    def _compiled_update(self, context, discrete_state):
-        law = self._compiled
+    def _make_compiled_update(self):
+        """The periodic update through the kernel: one Eval per input, one kernel call writing
+        the discrete state in place. It runs at every tick, so every name is bound here once:
+        each pybind call costs ~2 µs, each Python attribute lookup a fraction of that."""
+        tick = self._compiled.tick_into
+        state, model, motion = self._state_port.Eval, self._model_port.Eval, self._desired_motion_port.Eval
+        outputs = [self._torque_index, self._force_index, self._status_index, self._null_space_index]
+        integral = self._integral_index
+        dynamics = self._dynamics_index
+        scratch_integral, scratch_dynamics = self._compiled.scratch_integral, self._compiled.scratch_dynamics
+        torque, force, status, null_space = outputs
         if self._has_force:
-            desired_wrench = self._desired_wrench_port.Eval(context)
-            measured_wrench = self._measured_wrench_port.Eval(context)
+            wrench, measured = self._desired_wrench_port.Eval, self._measured_wrench_port.Eval
         else:
-            desired_wrench = measured_wrench = self._zero_wrench
-        outputs = [
-            discrete_state.get_mutable_value(self._torque_index),
-            discrete_state.get_mutable_value(self._force_index),
-            discrete_state.get_mutable_value(self._status_index),
-            discrete_state.get_mutable_value(self._null_space_index),
-        ]
-        if self._integral_on or self._augmented:
-            # ∫e: the discrete update's buffer starts as the context's value, advanced in place.
-            outputs.append(discrete_state.get_mutable_value(self._integral_index) if self._integral_on else None)
-            outputs.append(discrete_state.get_mutable_value(self._dynamics_index) if self._augmented else None)
-        law.tick(
-            self._state_port.Eval(context),
-            self._model_port.Eval(context),
-            self._desired_motion_port.Eval(context),
-            desired_wrench,
-            measured_wrench,
-            outputs=outputs,
-        )
+            zero = self._zero_wrench
+
+            def wrench(context):
+                return zero
+
+            measured = wrench
+        if integral is None and dynamics is None and not self._has_force:
+
+            def update(context, discrete_state):
+                get = discrete_state.get_mutable_value
+                tick(
+                    state(context),
+                    model(context),
+                    motion(context),
+                    zero,
+                    zero,
+                    get(torque),
+                    get(force),
+                    get(status),
+                    get(null_space),
+                    scratch_integral,
+                    scratch_dynamics,
+                )
+
+            return update
+
+        def update(context, discrete_state):
+            get = discrete_state.get_mutable_value
+            tick(
+                state(context),
+                model(context),
+                motion(context),
+                wrench(context),
+                measured(context),
+                get(torque),
+                get(force),
+                get(status),
+                get(null_space),
+                scratch_integral if integral is None else get(integral),  # ∫e, advanced in place
+                scratch_dynamics if dynamics is None else get(dynamics),
+            )
+
+        return update
 
     # ---- end of the compiled tick ----------------------------------------------------------------
 
@@ -663,7 +696,7 @@ class OperationalSpaceServo(LeafSystemWithoutWitnesses):
 
     def _update(self, context, discrete_state):
         if self._compiled is not None:
-            self._compiled_update(context, discrete_state)
+            self._tick(context, discrete_state)
             return
         x = self._state_port.Eval(context)
         if not math.isfinite(x.sum()):
