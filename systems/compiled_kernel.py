@@ -602,24 +602,34 @@ class CompiledActiveSetSolver:
         n, rows = P.shape[0], A.shape[0]
         buffers = self._buffers.get((n, rows))
         if buffers is None:
-            size = n + rows
-            buffers = (np.empty(size * size + 2 * size), np.empty(2 * rows, dtype=np.intc))
-            self._buffers[(n, rows)] = buffers
-        work, flags = buffers
-        arrays = [np.ascontiguousarray(a, dtype=float) for a in (P, q, A, l, u, y)]
-        x, multipliers = np.empty(n), np.empty(rows)
+            buffers = self._buffers[(n, rows)] = _ActiveSetBuffers(n, rows)
+        # Copied into buffers whose addresses were taken once: numpy's `.ctypes.data` costs more
+        # than the copy of these small arrays.
+        for destination, source in zip(buffers.inputs, (P, q, A, l, u, y)):
+            np.copyto(destination, source)
         accepted = self._function(
-            n,
-            rows,
-            *(a.ctypes.data for a in arrays),
-            float(eps_abs),
-            float(eps_rel),
-            x.ctypes.data,
-            multipliers.ctypes.data,
-            work.ctypes.data,
-            flags.ctypes.data,
+            n, rows, *buffers.input_addresses, float(eps_abs), float(eps_rel), *buffers.output_addresses
         )
-        return (x, multipliers) if accepted else None
+        return (buffers.x.copy(), buffers.multipliers.copy()) if accepted else None
+
+
+class _ActiveSetBuffers:
+    """The active-set solve's arrays for one problem size, and their addresses."""
+
+    def __init__(self, n: int, rows: int):
+        size = n + rows
+        self.inputs = (
+            np.empty((n, n)),
+            np.empty(n),
+            np.empty((rows, n)),
+            np.empty(rows),
+            np.empty(rows),
+            np.empty(rows),
+        )
+        self.x, self.multipliers = np.empty(n), np.empty(rows)
+        self.work, self.flags = np.empty(size * size + 2 * size), np.empty(2 * rows, dtype=np.intc)
+        self.input_addresses = tuple(a.ctypes.data for a in self.inputs)
+        self.output_addresses = tuple(a.ctypes.data for a in (self.x, self.multipliers, self.work, self.flags))
 
 
 @functools.cache

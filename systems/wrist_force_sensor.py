@@ -78,6 +78,13 @@ class WristForceSensor(LeafSystemWithoutWitnesses):
                 mass += m
         self._tool_mass = mass
         self._gravity = np.asarray(plant.gravity_field().gravity_vector())
+        # What _calc needs, as arrays (h: a point in homogeneous coordinates, for a 3×4 pose):
+        # R_CJc and p_CJc, p_BO = X_BF p_FO, each carried body's mass and centre of mass.
+        self._R_CJc = self._X_CJc.rotation().matrix()
+        self._h_CJc = np.append(self._X_CJc.translation(), 1.0)
+        self._h_BO = np.append(self._X_BF @ self._offset, 1.0)
+        self._tool_points = [(index, m, np.append(p, 1.0)) for index, m, p in self._tool_bodies]
+        self._tool_weight = mass * self._gravity
         self._reaction_port = self.DeclareAbstractInputPort("reaction_forces", AbstractValue.Make([SpatialForce()]))
         self._poses_port = self.DeclareAbstractInputPort("body_poses", AbstractValue.Make([RigidTransform()]))
         self.DeclareVectorOutputPort("measured_wrench", BasicVector(6), self._calc)
@@ -102,21 +109,24 @@ class WristForceSensor(LeafSystemWithoutWitnesses):
         return sensor
 
     def _calc(self, context, output):
+        # This runs at every logged step, and each pydrake call costs a microsecond or more: one
+        # call per pose (its 3×4 matrix) and one for the reaction ([τ; f]), the rest in numpy.
         reactions = self._reaction_port.Eval(context)
         poses = self._poses_port.Eval(context)
-        F_CJc_Jc = reactions[self._joint_index]
-        X_WC = poses[self._child_index]
-        X_WJc = X_WC @ self._X_CJc
-        R_WJc = X_WJc.rotation().matrix()
-        tau = R_WJc @ F_CJc_Jc.rotational()
-        force = R_WJc @ F_CJc_Jc.translational()
-        X_WF = poses[self._frame_body_index] @ self._X_BF
-        p_WO = X_WF @ self._offset
-        # Shift from Jc to O: τ_O = τ_Jc + (p_Jc − p_O) × f.
-        tau = tau + cross3(X_WJc.translation() - p_WO, force)
-        for index, m, p_BoBcm in self._tool_bodies:
-            f_gravity = m * self._gravity
-            p_WBcm = poses[index] @ p_BoBcm
-            tau = tau + cross3(p_WBcm - p_WO, f_gravity)
-            force = force + f_gravity
-        output.SetFromVector(np.concatenate([tau, force]))
+        X_WC = poses[self._child_index].GetAsMatrix34()
+        R_WJc = X_WC[:, :3] @ self._R_CJc
+        p_WJc = X_WC @ self._h_CJc
+        tau, force = (R_WJc @ self._reaction_blocks(reactions[self._joint_index])).T
+        p_WO = poses[self._frame_body_index].GetAsMatrix34() @ self._h_BO
+        # Shift from Jc to O: τ_O = τ_Jc + (p_Jc − p_O) × f. The carried bodies' weights m_i g
+        # are parallel: their moment about O is (Σ m_i p_i − M p_O) × g.
+        first_moment = -self._tool_mass * p_WO
+        for index, m, h_BoBcm in self._tool_points:
+            first_moment += m * (poses[index].GetAsMatrix34() @ h_BoBcm)
+        tau = tau + cross3(p_WJc - p_WO, force) + cross3(first_moment, self._gravity)
+        output.SetFromVector(np.concatenate([tau, force + self._tool_weight]))
+
+    @staticmethod
+    def _reaction_blocks(F):
+        """[[τ], [f]] columns of a SpatialForce (3 × 2), in one pydrake call."""
+        return F.get_coeffs().reshape(2, 3).T
