@@ -733,21 +733,12 @@ def run_per_call(scenario, rounds: int) -> dict:
             system.EvalUniquePeriodicDiscreteUpdate(context)
 
         benchmarks[name] = update
-    sensors = [
-        s
-        for s in (
-            built.diagram.GetSubsystemByName(f"grasp_sensor_{k}")
-            for k in range(len(scenario.robots))
-            if built.diagram.HasSubsystemNamed(f"grasp_sensor_{k}")
-        )
-    ]
-    if sensors:
-        sensor = sensors[0]
+    if built.diagram.HasSubsystemNamed("grasp_sensors"):
+        sensor = built.diagram.GetSubsystemByName("grasp_sensors")
         sensor_context = sensor.GetMyContextFromRoot(root)
         sensor_output = sensor.AllocateOutput()
-        benchmarks["grasp sensor output (one)"] = lambda: sensor.CalcOutput(sensor_context, sensor_output)
-        benchmarks["grasp sensor output (one), scalar cross"] = lambda: _with_scalar_cross(
-            sensor.CalcOutput, sensor_context, sensor_output
+        benchmarks["grasp sensors output (every grasp, one system)"] = lambda: sensor.CalcOutput(
+            sensor_context, sensor_output
         )
     load = load_inertia(scenario, built.object_body)
     R = RotationMatrix(RollPitchYaw(0.2, -0.1, 0.3)).matrix()

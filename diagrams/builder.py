@@ -58,7 +58,7 @@ from opspace.systems.measurement_noise import MeasurementNoise
 from opspace.systems.operational_frames import OperationalFrameConfig, OperationalFrames, resolve_frame
 from opspace.systems.pose_trajectory_source import MakeSampledPoseTrajectorySource, PoseTrajectory
 from opspace.systems.servo import OperationalSpaceServo
-from opspace.systems.wrist_force_sensor import WristForceSensor, bodies_beyond
+from opspace.systems.wrist_force_sensor import WristForceSensor, WristForceSensors, bodies_beyond
 
 
 @dataclasses.dataclass
@@ -787,21 +787,24 @@ def _grasp_sensors(builder, plant, robots, scenario: Scenario):
     applies to the object at O: the physical internal wrenches (stacked), or None."""
     if scenario.object is None:
         return None
-    sensed = []
-    for k, frame_config in enumerate(operational_frames(scenario)):
+    sensors = []
+    for frame_config in operational_frames(scenario):
         robot_config, instance = _robot_of_frame(plant, robots, scenario, frame_config)
         if not robot_config.wrist_sensor_joint:
             return None
-        sensor = WristForceSensor.AddToBuilder(
-            builder=builder,
-            plant=plant,
-            sensor_joint=plant.GetJointByName(robot_config.wrist_sensor_joint, instance),
-            frame=resolve_frame(plant, frame_config.frame, plant.GetModelInstanceName(instance)),
-            offset=frame_config.offset,
+        sensors.append(
+            (
+                plant.GetJointByName(robot_config.wrist_sensor_joint, instance),
+                resolve_frame(plant, frame_config.frame, plant.GetModelInstanceName(instance)),
+                frame_config.offset,
+            )
         )
-        sensor.set_name(f"grasp_sensor_{k}")
-        sensed.append(sensor.get_output_port())
-    return _stack(builder, sensed, "grasp_wrenches") if sensed else None
+    if not sensors:
+        return None
+    # One system for every grasp: it reads the plant's reaction and pose lists once for all.
+    sensor = WristForceSensors.AddToBuilder(builder=builder, plant=plant, sensors=sensors)
+    sensor.set_name("grasp_sensors")
+    return sensor.get_output_port()
 
 
 def _state_selector(builder, plant, robots, controller_plant, scenario: Scenario):

@@ -9,7 +9,6 @@ from pydrake.multibody.math import SpatialForce
 from pydrake.systems.framework import BasicVector
 
 from opspace.systems.leaf_system import LeafSystemWithoutWitnesses
-from opspace.systems.operational_space import cross3
 
 
 def bodies_beyond(plant, joint) -> set:
@@ -58,36 +57,14 @@ class WristForceSensor(LeafSystemWithoutWitnesses):
 
     def __init__(self, *, plant, sensor_joint, frame, offset):
         super().__init__()
-        self._joint_index = int(sensor_joint.index())
-        self._child_index = sensor_joint.child_body().index()
-        self._X_CJc = sensor_joint.frame_on_child().GetFixedPoseInBodyFrame()
-        self._frame_body_index = frame.body().index()
-        self._X_BF = frame.GetFixedPoseInBodyFrame()
-        self._offset = np.asarray(offset, dtype=float)
-        # Mass and centre of mass of everything the sensor carries.
-        context = plant.CreateDefaultContext()
-        carried = bodies_beyond(plant, sensor_joint)
-        self._tool_bodies = []
-        mass = 0.0
-        for index in sorted(carried):
-            body = plant.get_body(index)
-            m = body.default_mass()
-            if m > 0:
-                p_BoBcm = body.CalcCenterOfMassInBodyFrame(context)
-                self._tool_bodies.append((int(index), m, np.asarray(p_BoBcm)))
-                mass += m
-        self._tool_mass = mass
-        self._gravity = np.asarray(plant.gravity_field().gravity_vector())
-        # What _calc needs, as arrays (h: a point in homogeneous coordinates, for a 3×4 pose):
-        # R_CJc and p_CJc, p_BO = X_BF p_FO, each carried body's mass and centre of mass.
-        self._R_CJc = self._X_CJc.rotation().matrix()
-        self._h_CJc = np.append(self._X_CJc.translation(), 1.0)
-        self._h_BO = np.append(self._X_BF @ self._offset, 1.0)
-        self._tool_points = [(index, m, np.append(p, 1.0)) for index, m, p in self._tool_bodies]
-        self._tool_weight = mass * self._gravity
+        self._declare(plant, [_SensorGeometry(plant, sensor_joint, frame, offset)], "measured_wrench")
+
+    def _declare(self, plant, geometries, output_name):
+        self._geometries = geometries
+        self._tool_mass = geometries[0].tool_mass
         self._reaction_port = self.DeclareAbstractInputPort("reaction_forces", AbstractValue.Make([SpatialForce()]))
         self._poses_port = self.DeclareAbstractInputPort("body_poses", AbstractValue.Make([RigidTransform()]))
-        self.DeclareVectorOutputPort("measured_wrench", BasicVector(6), self._calc)
+        self.DeclareVectorOutputPort(output_name, BasicVector(6 * len(geometries)), self._calc)
 
     @property
     def tool_mass(self) -> float:
@@ -109,24 +86,127 @@ class WristForceSensor(LeafSystemWithoutWitnesses):
         return sensor
 
     def _calc(self, context, output):
-        # This runs at every logged step, and each pydrake call costs a microsecond or more: one
-        # call per pose (its 3×4 matrix) and one for the reaction ([τ; f]), the rest in numpy.
+        # The plant's lists are converted to Python once per evaluation, for every sensor here.
         reactions = self._reaction_port.Eval(context)
         poses = self._poses_port.Eval(context)
-        X_WC = poses[self._child_index].GetAsMatrix34()
-        R_WJc = X_WC[:, :3] @ self._R_CJc
-        p_WJc = X_WC @ self._h_CJc
-        tau, force = (R_WJc @ self._reaction_blocks(reactions[self._joint_index])).T
-        p_WO = poses[self._frame_body_index].GetAsMatrix34() @ self._h_BO
-        # Shift from Jc to O: τ_O = τ_Jc + (p_Jc − p_O) × f. The carried bodies' weights m_i g
-        # are parallel: their moment about O is (Σ m_i p_i − M p_O) × g.
-        first_moment = -self._tool_mass * p_WO
-        for index, m, h_BoBcm in self._tool_points:
-            first_moment += m * (poses[index].GetAsMatrix34() @ h_BoBcm)
-        tau = tau + cross3(p_WJc - p_WO, force) + cross3(first_moment, self._gravity)
-        output.SetFromVector(np.concatenate([tau, force + self._tool_weight]))
+        geometries = self._geometries
+        if len(geometries) == 1:
+            output.SetFromVector(geometries[0].wrench(reactions, poses))
+        else:
+            output.SetFromVector([value for g in geometries for value in g.wrench(reactions, poses)])
+
+
+class WristForceSensors(WristForceSensor):
+    """Several `WristForceSensor`s in one system: `measured_wrenches`, 6 per sensor, stacked.
+
+    .. pydrake_system::
+
+        name: WristForceSensors
+        input_ports:
+        - reaction_forces
+        - body_poses
+        output_ports:
+        - measured_wrenches
+
+    Each wrench is the one a `WristForceSensor` of the same joint, frame and offset gives, to the
+    bit. One system reads the plant's reaction and pose lists once for all of them: pydrake
+    converts each list to Python objects at every evaluation, the larger part of a sensor's cost.
+
+    Args:
+        plant: the simulated, finalized MultibodyPlant.
+        sensors: (sensor_joint, frame, offset) of each sensor, as `WristForceSensor` takes them.
+    """
+
+    def __init__(self, *, plant, sensors):
+        LeafSystemWithoutWitnesses.__init__(self)
+        if not sensors:
+            raise ValueError("WristForceSensors needs at least one sensor")
+        geometries = [_SensorGeometry(plant, joint, frame, offset) for joint, frame, offset in sensors]
+        self._declare(plant, geometries, "measured_wrenches")
+
+    @property
+    def tool_masses(self) -> list[float]:
+        return [g.tool_mass for g in self._geometries]
 
     @staticmethod
-    def _reaction_blocks(F):
-        """[[τ], [f]] columns of a SpatialForce (3 × 2), in one pydrake call."""
-        return F.get_coeffs().reshape(2, 3).T
+    def AddToBuilder(*, builder, plant, sensors):
+        """Adds the sensors and connects them to `plant`'s reaction forces and body poses."""
+        system = builder.AddSystem(WristForceSensors(plant=plant, sensors=sensors))
+        builder.Connect(plant.get_reaction_forces_output_port(), system.get_reaction_forces_input_port())
+        builder.Connect(plant.get_body_poses_output_port(), system.get_body_poses_input_port())
+        return system
+
+
+class _SensorGeometry:
+    """One sensor's fixed geometry as arrays, and its wrench from the plant's lists."""
+
+    def __init__(self, plant, sensor_joint, frame, offset):
+        self.joint_index = int(sensor_joint.index())
+        self.child_index = int(sensor_joint.child_body().index())
+        X_CJc = sensor_joint.frame_on_child().GetFixedPoseInBodyFrame()
+        self.frame_body_index = int(frame.body().index())
+        X_BF = frame.GetFixedPoseInBodyFrame()
+        # Mass and centre of mass of everything the sensor carries.
+        context = plant.CreateDefaultContext()
+        points, mass = [], 0.0
+        for index in sorted(bodies_beyond(plant, sensor_joint)):
+            body = plant.get_body(index)
+            m = body.default_mass()
+            if m > 0:
+                points.append((int(index), m, np.asarray(body.CalcCenterOfMassInBodyFrame(context)).tolist()))
+                mass += m
+        self.tool_points = points
+        self.tool_mass = mass
+        gravity = np.asarray(plant.gravity_field().gravity_vector(), dtype=float)
+        self.gravity = gravity.tolist()
+        self.tool_weight = (mass * gravity).tolist()
+        self.R_CJc = X_CJc.rotation().matrix().tolist()
+        self.p_CJc = X_CJc.translation().tolist()
+        self.p_BO = (X_BF @ np.asarray(offset, dtype=float)).tolist()  # p_BO = X_BF p_FO
+
+    def wrench(self, reactions, poses) -> list[float]:
+        """[τ; f] at O in world. It runs at every logged step: one pydrake call per pose (its
+        3×4 matrix) and one for the reaction [τ; f], then scalar arithmetic on Python floats
+        (numpy's per-call cost on 3-vectors is ten times the arithmetic)."""
+        X_WC = poses[self.child_index].GetAsMatrix34().tolist()
+        tau_J = _rotate(self.R_CJc, (coeffs := reactions[self.joint_index].get_coeffs().tolist())[:3])
+        force_J = _rotate(self.R_CJc, coeffs[3:])
+        tau, force = _rotate(X_WC, tau_J), _rotate(X_WC, force_J)  # R_WJc = R_WC R_CJc
+        p_WJc = _transform(X_WC, self.p_CJc)
+        p_WO = _transform(poses[self.frame_body_index].GetAsMatrix34().tolist(), self.p_BO)
+        # Shift from Jc to O: τ_O = τ_Jc + (p_Jc − p_O) × f. The carried bodies' weights m_i g
+        # are parallel: their moment about O is (Σ m_i p_i − M p_O) × g.
+        M = self.tool_mass
+        moment = [-M * p_WO[0], -M * p_WO[1], -M * p_WO[2]]
+        for index, m, p_BoBcm in self.tool_points:
+            p = _transform(poses[index].GetAsMatrix34().tolist(), p_BoBcm)
+            moment = [moment[0] + m * p[0], moment[1] + m * p[1], moment[2] + m * p[2]]
+        lever = [p_WJc[0] - p_WO[0], p_WJc[1] - p_WO[1], p_WJc[2] - p_WO[2]]
+        shift, weight = _cross(lever, force), _cross(moment, self.gravity)
+        W = self.tool_weight
+        return [
+            tau[0] + shift[0] + weight[0],
+            tau[1] + shift[1] + weight[1],
+            tau[2] + shift[2] + weight[2],
+            force[0] + W[0],
+            force[1] + W[1],
+            force[2] + W[2],
+        ]
+
+
+def _rotate(X, v):
+    """R v, R the upper-left 3×3 of X (rows, Python floats)."""
+    return [X[0][0] * v[0] + X[0][1] * v[1] + X[0][2] * v[2],
+            X[1][0] * v[0] + X[1][1] * v[1] + X[1][2] * v[2],
+            X[2][0] * v[0] + X[2][1] * v[1] + X[2][2] * v[2]]  # fmt: skip
+
+
+def _transform(X, v):
+    """R v + p of a 3×4 pose [R p] (rows, Python floats)."""
+    return [X[0][0] * v[0] + X[0][1] * v[1] + X[0][2] * v[2] + X[0][3],
+            X[1][0] * v[0] + X[1][1] * v[1] + X[1][2] * v[2] + X[1][3],
+            X[2][0] * v[0] + X[2][1] * v[1] + X[2][2] * v[2] + X[2][3]]  # fmt: skip
+
+
+def _cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
