@@ -192,7 +192,7 @@ def consecutive_pairs(num_effectors: int) -> list[tuple[int, int]]:
 class InternalWrenchMap:
     """E (k × mN) for fixed effectors, directions and grasp pairs, evaluated at given grasp points.
 
-    Precomputes the layout so that `matrix` (called every tick) is a few vectorized operations.
+    Precomputes the layout; `matrix` (called every tick) is scalar arithmetic on a few pairs.
 
     Args:
         num_effectors: N.
@@ -214,58 +214,54 @@ class InternalWrenchMap:
         self.num_internal = len(self.labels)
         m = rows.size
         self._shape = (self.num_internal, m * N)
-        self._first = np.array([i for i, _ in pairs], dtype=int)
-        self._second = np.array([j for _, j in pairs], dtype=int)
+        self._kept = rows.tolist()
         self._squeeze = self.components.index("squeeze") if "squeeze" in self.components else None
         self._twist = self.components.index("twist") if "twist" in self.components else None
-        # The full rows live in a (pairs, components, 2, 6) work array: for component c of pair p =
-        # (i, j), [p, c, 0, :] multiplies the 6-vector wrench of i and [p, c, 1, :] that of j, and
-        # E[r, block(i) + a] = full[p, c, 0, rows[a]] (r = p C + c), likewise j: one gather per call.
-        C = len(self.components)
-        self._full = np.zeros((len(pairs), C, 2, 6))
-        source, destination = [], []
-        for p, (i, j) in enumerate(pairs):
-            for c in range(C):
-                r = p * C + c
-                for side, effector in ((0, i), (1, j)):
-                    source.extend(((p * C + c) * 2 + side) * 6 + rows)
-                    destination.extend(r * m * N + effector * m + np.arange(m))
-        self._source = np.array(source, dtype=int)
-        self._destination = np.array(destination, dtype=int)
+        # Row p C + c of E is component c of pair p = (i, j); its entries in the blocks of i and
+        # j are the kept directions (`_kept`) of two 6-vector rows over the wrenches [τ; f].
 
     def matrix(self, grasp_points: np.ndarray, operational_point: np.ndarray) -> np.ndarray:
         """E at grasp points p_i (N × 3, world, m) for wrenches at O (3); see the module docstring.
 
+        It runs at every allocator tick: a few pairs of 3-vectors, in scalar arithmetic on Python
+        floats (the same operations, in the same order, as the vectorized form it replaced).
+
         Raises:
             ValueError: two grasp points of a pair coincide (no grasp line).
         """
-        E = np.zeros(self._shape)
         if not self.num_internal:
-            return E
-        points = np.asarray(grasp_points, dtype=float)
-        O = np.asarray(operational_point, dtype=float)
-        first, second = points[self._first], points[self._second]
-        lines = second - first
-        lengths = np.sqrt((lines * lines).sum(axis=1))
-        if lengths.min() <= 1e-9 * max(1.0, float(np.abs(points - O).max())):
-            i, j = self.pairs[int(np.argmin(lengths))]
-            raise ValueError(f"grasp points {i} and {j} coincide ({points[i].tolist()}): no grasp line")
-        half_e = 0.5 * lines / lengths[:, None]
-        full = self._full
-        if self._squeeze is not None:
-            # s = ½ (f_i − f_j)·e
-            full[:, self._squeeze, 0, 3:] = half_e
-            full[:, self._squeeze, 1, 3:] = -half_e
-        if self._twist is not None:
-            # t = ½ (τ_i^g − τ_j^g)·e,  τ^g·e = τ_O·e − f·(e × (p − O)); e × (p_j − O) = e × (p_i − O)
-            # because p_j − p_i is along e, so both grasps share one lever term.
-            lever = _cross(half_e, first - O)
-            full[:, self._twist, 0, :3] = half_e
-            full[:, self._twist, 0, 3:] = -lever
-            full[:, self._twist, 1, :3] = -half_e
-            full[:, self._twist, 1, 3:] = lever
-        E.reshape(-1)[self._destination] = full.reshape(-1)[self._source]
-        return E
+            return np.zeros(self._shape)
+        points = np.asarray(grasp_points, dtype=float).tolist()
+        O0, O1, O2 = np.asarray(operational_point, dtype=float).tolist()
+        m, C, kept = self.rows.size, len(self.components), self._kept
+        E = [[0.0] * self._shape[1] for _ in range(self.num_internal)]
+        scale = None
+        for p, (i, j) in enumerate(self.pairs):
+            (a0, a1, a2), (b0, b1, b2) = points[i], points[j]
+            l0, l1, l2 = b0 - a0, b1 - a1, b2 - a2
+            length = math.sqrt(l0 * l0 + l1 * l1 + l2 * l2)
+            if scale is None:
+                scale = 1e-9 * max(1.0, max(abs(v - o) for point in points for v, o in zip(point, (O0, O1, O2))))
+            if length <= scale:
+                raise ValueError(f"grasp points {i} and {j} coincide ({points[i]}): no grasp line")
+            e0, e1, e2 = 0.5 * l0 / length, 0.5 * l1 / length, 0.5 * l2 / length
+            # The 6-vector rows of component c for the wrenches [τ; f] of i (first) and j (second).
+            rows = {}
+            if self._squeeze is not None:
+                # s = ½ (f_i − f_j)·e
+                rows[self._squeeze] = ((0.0, 0.0, 0.0, e0, e1, e2), (0.0, 0.0, 0.0, -e0, -e1, -e2))
+            if self._twist is not None:
+                # t = ½ (τ_i^g − τ_j^g)·e,  τ^g·e = τ_O·e − f·(e × (p − O)); e × (p_j − O) =
+                # e × (p_i − O) because p_j − p_i is along e, so both grasps share one lever term.
+                d0, d1, d2 = a0 - O0, a1 - O1, a2 - O2
+                v0, v1, v2 = e1 * d2 - e2 * d1, e2 * d0 - e0 * d2, e0 * d1 - e1 * d0
+                rows[self._twist] = ((e0, e1, e2, -v0, -v1, -v2), (-e0, -e1, -e2, v0, v1, v2))
+            for c, (first, second) in rows.items():
+                row = E[p * C + c]
+                for a, direction in enumerate(kept):
+                    row[i * m + a] = first[direction]
+                    row[j * m + a] = second[direction]
+        return np.array(E)
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
