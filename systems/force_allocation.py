@@ -666,6 +666,8 @@ class MinimumEffortQP:
         )
         self._active_set_first = bool(active_set_first)
         self._G_dense = np.tile(np.eye(m), (1, N))
+        self._P_dense = np.zeros((m * N, m * N))
+        self._A_dense = np.zeros((m + self.torque_rows.size + k, m * N))
         self._active_set_solver = active_set_solution if active_set_solver is None else active_set_solver
         self._hard = None
         self._soft = None
@@ -689,6 +691,11 @@ class MinimumEffortQP:
         feasibility takes 1.5 to 2 times more iterations (OSQP's own Ruiz equilibration does not
         make diag(P) uniform). Warm ticks take the same number either way.
         """
+        H2, c, D = self._objective(J)
+        return H2, c, D, self._fill_A_source(J, E, D)
+
+    def _objective(self, J):
+        """(P̃, c, D) of `_sources`, without Ã (the active-set path needs only its dense form)."""
         H2 = (J * self._two_weights) @ J.T
         diagonal = H2.diagonal()
         c = float(diagonal.max())
@@ -702,11 +709,15 @@ class MinimumEffortQP:
         else:
             H2 *= 1.0 / c
             D = np.ones(self._mN)
+        return H2, c, D
+
+    def _fill_A_source(self, J, E, D):
+        """Ã's value source [J D, E D, D] of `_sources`, in its reused buffer."""
         np.multiply(J, D[:, None], out=self._A_source_J)
         if self.k:
             np.multiply(E, D, out=self._A_source_E)
         self._A_source_D[:] = D
-        return H2, c, D, self._A_source
+        return self._A_source
 
     def _soft_P_source(self, H2, D):
         return (H2 + self._softening_weight * (D[:, None] * self._GtG * D)).ravel()
@@ -803,9 +814,21 @@ class MinimumEffortQP:
         return l, u
 
     def _dense_problem(self, H2, D, J, E, level: AllocationStatus):
-        """The scaled problem of a level as dense arrays (P̃, Ã) for the active-set completion."""
-        P = H2 * self._P_mask
+        """The scaled problem of a level as dense arrays (P̃, Ã) for the active-set completion.
+
+        The hard level's arrays are written into buffers reused from tick to tick (the caller
+        reads them before the next call)."""
         mN, k = self._mN, self.k
+        if level == AllocationStatus.EXACT:
+            P, A = self._P_dense, self._A_dense
+            np.multiply(H2, self._P_mask, out=P)
+            m, nt = self.m, self.torque_rows.size
+            np.multiply(self._G_dense, D, out=A[:m])
+            np.multiply(J.T[self.torque_rows], D, out=A[m : m + nt])
+            if k:
+                np.multiply(E, D, out=A[m + nt :])
+            return P, A
+        P = H2 * self._P_mask
         blocks = [self._G_dense * D] if level == AllocationStatus.EXACT else []
         blocks.append(J[:, self.torque_rows].T * D)
         if k:
@@ -881,7 +904,7 @@ class MinimumEffortQP:
         if self._hard is None:
             self.setup(J, E)
         Gamma_N, alpha = self.null_space_within_limits(null_space_torque)
-        H2, c, D, A_source = self._sources(J, E)
+        H2, c, D = self._objective(J)
         l, u = self._fill_bounds(F_plus, internal_lower, internal_upper, Gamma_N)
         q = D * (J @ (self._two_weights * Gamma_N)) / c  # 2 J W Γ_N, scaled
         info = AllocationInfo(F_plus=F_plus, null_space_scale=alpha)
@@ -899,6 +922,7 @@ class MinimumEffortQP:
                 self._soft_fresh = self._softer_fresh = True
                 self._hard_spoiled = False
                 return F, AllocationStatus.EXACT, info
+        A_source = self._fill_A_source(J, E, D)
         hard = self._hard
         hard.update(
             Px=self._P.values(H2.ravel()),
