@@ -289,6 +289,7 @@ class AugmentedObjectAllocator(LeafSystemWithoutWitnesses):
         solver = load_active_set_solver() if config.compiled == "auto" else None
         self._qp_arguments = dict(
             active_set_solver=None if solver is None else solver.solve,
+            exact_allocation=None if solver is None else solver.exact_allocation,
             effector_joints=self._chains,
             weights=weights,
             torque_lower=lower,

@@ -574,6 +574,62 @@ int opspace_active_set_solution(int n, int rows, const double* P, const double* 
   for (int i = 0; i < n; ++i) x[i] = z[i];
   return 1;
 }
+
+/* The allocator's hard level on last tick's active set, from its data (MinimumEffortQP.solve's
+   active-set path, fused): the scaled objective P̃ = D P D / c of P = 2 J W Jᵀ (c = max diag P,
+   D = √c diag(P)^(-1/2)) within the pattern `mask`, Ã = [G; J_torqueᵀ; E] D, q̃ = D J (2 W Γ_N) / c,
+   the warm multipliers / c; then opspace_active_set_solution; F = D x̃ and y = c ỹ. Returns 1
+   with F (mN) and y (rows) written when accepted. Scratch: P (mN²), A (rows·mN), q, D (mN),
+   y0 (rows), x (mN), multipliers (rows), work and flags as opspace_active_set_solution's. */
+int opspace_allocator_exact(int mN, int n, int m, int nt, int k, const double* J, const double* w2,
+                            const double* mask, const double* G, const int* torque_rows, const double* E,
+                            const double* Gamma_N, const double* l, const double* u, const double* y_warm,
+                            double eps_abs, double eps_rel, double* P, double* A, double* q, double* D,
+                            double* y0, double* x, double* multipliers, double* work, int* flags, double* F,
+                            double* y) {
+  const int rows = m + nt + k;
+  for (int i = 0; i < mN; ++i)
+    for (int j = 0; j < mN; ++j) {
+      double s = 0.0;
+      for (int t = 0; t < n; ++t) s += J[i * n + t] * w2[t] * J[j * n + t];
+      P[i * mN + j] = s;
+    }
+  double c = P[0];
+  for (int i = 1; i < mN; ++i)
+    if (P[i * mN + i] > c) c = P[i * mN + i];
+  if (!(c > 0.0 && isfinite(c))) c = 1.0;
+  const double root_c = sqrt(c);
+  for (int i = 0; i < mN; ++i) {
+    const double d = P[i * mN + i];
+    D[i] = 1.0 / sqrt(d > 1e-12 * c ? d : 1e-12 * c); /* s_i; D = √c s below */
+  }
+  for (int i = 0; i < mN; ++i)
+    for (int j = 0; j < mN; ++j) P[i * mN + j] = P[i * mN + j] * (D[i] * D[j]) * mask[i * mN + j];
+  for (int i = 0; i < mN; ++i) D[i] *= root_c;
+  for (int r = 0; r < m; ++r)
+    for (int j = 0; j < mN; ++j) A[r * mN + j] = G[r * mN + j] * D[j];
+  for (int t = 0; t < nt; ++t)
+    for (int j = 0; j < mN; ++j) A[(m + t) * mN + j] = J[j * n + torque_rows[t]] * D[j];
+  for (int r = 0; r < k; ++r)
+    for (int j = 0; j < mN; ++j) A[(m + nt + r) * mN + j] = E[r * mN + j] * D[j];
+  for (int i = 0; i < mN; ++i) {
+    double s = 0.0;
+    for (int t = 0; t < n; ++t) s += J[i * n + t] * (w2[t] * Gamma_N[t]);
+    q[i] = D[i] * s / c;
+  }
+  for (int i = 0; i < rows; ++i) y0[i] = y_warm[i] / c;
+  if (!opspace_active_set_solution(mN, rows, P, q, A, l, u, y0, eps_abs, eps_rel, x, multipliers, work, flags))
+    return 0;
+  for (int i = 0; i < mN; ++i) {
+    F[i] = D[i] * x[i];
+    if (!isfinite(F[i])) return 0;
+  }
+  for (int i = 0; i < rows; ++i) {
+    y[i] = c * multipliers[i];
+    if (!isfinite(y[i])) return 0;
+  }
+  return 1;
+}
 """
 
 
@@ -595,6 +651,15 @@ class CompiledActiveSetSolver:
         function.restype = ctypes.c_int
         self._function = function
         self._buffers = {}
+        exact = library.opspace_allocator_exact
+        exact.argtypes = [*[ctypes.c_int] * 5, *[pointer] * 10, ctypes.c_double, ctypes.c_double, *[pointer] * 11]
+        exact.restype = ctypes.c_int
+        self._exact = exact
+
+    def exact_allocation(self, **constants) -> CompiledExactAllocation:
+        """The fused hard-level active-set path for a MinimumEffortQP with these constants (n, m,
+        N, k, two_weights, mask, G, torque_rows, eps_abs, eps_rel)."""
+        return CompiledExactAllocation(self._exact, **constants)
 
     def solve(self, P, q, A, l, u, y, *, eps_abs: float, eps_rel: float):
         if y is None:
@@ -611,6 +676,52 @@ class CompiledActiveSetSolver:
             n, rows, *buffers.input_addresses, float(eps_abs), float(eps_rel), *buffers.output_addresses
         )
         return (buffers.x.copy(), buffers.multipliers.copy()) if accepted else None
+
+
+class CompiledExactAllocation:
+    """`opspace_allocator_exact` bound to one MinimumEffortQP's constants: `(J, E, Γ_N, l, u,
+    y_warm) -> (F, y)` or None, the result of its hard level's active-set path (to round-off)."""
+
+    def __init__(self, function, *, n, m, N, k, two_weights, mask, G, torque_rows, eps_abs, eps_rel):
+        mN = m * N
+        nt = len(torque_rows)
+        rows = m + nt + k
+        self._function, self._sizes = function, (mN, n, m, nt, k)
+        self._eps = (float(eps_abs), float(eps_rel))
+        keep = lambda a, dtype=float: np.ascontiguousarray(a, dtype=dtype).copy()  # noqa: E731
+        self._constants = (keep(two_weights), keep(mask), keep(G), keep(torque_rows, np.intc))
+        self._J, self._E = np.zeros((mN, n)), np.zeros((max(k, 1), mN))
+        self._Gamma_N, self._l, self._u, self._y_warm = np.zeros(n), np.zeros(rows), np.zeros(rows), np.zeros(rows)
+        size = mN + rows
+        self._scratch = (
+            np.zeros(mN * mN), np.zeros(rows * mN), np.zeros(mN), np.zeros(mN), np.zeros(rows), np.zeros(mN),
+            np.zeros(rows), np.zeros(size * size + 2 * size),
+        )  # fmt: skip
+        self._flags = np.zeros(2 * rows, dtype=np.intc)
+        self._F, self._y = np.zeros(mN), np.zeros(rows)
+        address = lambda a: a.ctypes.data  # noqa: E731
+        w2, mask, G, torque_rows = self._constants
+        self._arguments = (
+            *self._sizes,
+            address(self._J), address(w2), address(mask), address(G), address(torque_rows), address(self._E),
+            address(self._Gamma_N), address(self._l), address(self._u), address(self._y_warm),
+            *self._eps,
+            *(address(a) for a in self._scratch[:7]), address(self._scratch[7]), address(self._flags),
+            address(self._F), address(self._y),
+        )  # fmt: skip
+        self._has_internal = k > 0
+
+    def __call__(self, J, E, Gamma_N, l, u, y_warm):
+        np.copyto(self._J, J)
+        if self._has_internal:
+            np.copyto(self._E, E)
+        np.copyto(self._Gamma_N, Gamma_N)
+        np.copyto(self._l, l)
+        np.copyto(self._u, u)
+        np.copyto(self._y_warm, y_warm)
+        if not self._function(*self._arguments):
+            return None
+        return self._F.copy(), self._y.copy()
 
 
 class _ActiveSetBuffers:

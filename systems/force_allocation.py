@@ -515,6 +515,10 @@ class MinimumEffortQP:
         active_set_solver: a function with `active_set_solution`'s signature and results to use in
             its place (the compiled one, `compiled_kernel.load_active_set_solver().solve`);
             None: `active_set_solution`.
+        exact_allocation: with `active_set_first`, a factory of the whole hard-level active-set
+            path in one call (`compiled_kernel.load_active_set_solver().exact_allocation`: the
+            scaled problem, its solve and the unscaling, compiled); None: that path in numpy
+            around `active_set_solver`. Both give the same answer to round-off.
         check_termination: OSQP checks convergence every this many iterations (OSQP's default is
             25; a warm-started tick here converges in 20 to 50, so 5 saves up to 20 iterations).
         softening_weight: ρ relative to max diag(P).
@@ -537,6 +541,7 @@ class MinimumEffortQP:
         polish: bool = True,
         active_set_first: bool = False,
         active_set_solver=None,
+        exact_allocation=None,
         check_termination: int = 5,
         softening_weight: float = 1e4,
         internal_softening_weight: float = 1e6,
@@ -669,6 +674,12 @@ class MinimumEffortQP:
         self._P_dense = np.zeros((m * N, m * N))
         self._A_dense = np.zeros((m + self.torque_rows.size + k, m * N))
         self._active_set_solver = active_set_solution if active_set_solver is None else active_set_solver
+        self._exact = None
+        if exact_allocation is not None and self._active_set_first:
+            self._exact = exact_allocation(
+                n=n, m=m, N=N, k=k, two_weights=self._two_weights, mask=self._P_mask, G=self._G_dense,
+                torque_rows=self.torque_rows, eps_abs=eps_abs, eps_rel=eps_rel,
+            )  # fmt: skip
         self._hard = None
         self._soft = None
         self._softer = None
@@ -904,11 +915,22 @@ class MinimumEffortQP:
         if self._hard is None:
             self.setup(J, E)
         Gamma_N, alpha = self.null_space_within_limits(null_space_torque)
-        H2, c, D = self._objective(J)
         l, u = self._fill_bounds(F_plus, internal_lower, internal_upper, Gamma_N)
-        q = D * (J @ (self._two_weights * Gamma_N)) / c  # 2 J W Γ_N, scaled
         info = AllocationInfo(F_plus=F_plus, null_space_scale=alpha)
-        if self._active_set_first and warm_start is not None:
+        if self._exact is not None and warm_start is not None:
+            # The path below in one compiled call: the scaled problem, its solve, the unscaling.
+            solution = self._exact(J, E, Gamma_N, l, u, warm_start[1])
+            if solution is not None:
+                F, info.y = solution
+                info.F = F
+                info.active_set_first = True
+                self._last_exact = (F.copy(), info.y.copy())
+                self._soft_fresh = self._softer_fresh = True
+                self._hard_spoiled = False
+                return F, AllocationStatus.EXACT, info
+        H2, c, D = self._objective(J)
+        q = D * (J @ (self._two_weights * Gamma_N)) / c  # 2 J W Γ_N, scaled
+        if self._exact is None and self._active_set_first and warm_start is not None:
             # Last tick's active set, solved in closed form and verified against the whole QP's
             # KKT conditions: where it holds, it is the optimum OSQP would polish to.
             P, A = self._dense_problem(H2, D, J, E, AllocationStatus.EXACT)

@@ -567,6 +567,44 @@ def test_active_set_first_gives_osqps_answer_and_yields_when_the_active_set_chan
     assert hits >= 40 and osqp_ticks >= 2 and active_torque_ticks >= 10
 
 
+def test_the_compiled_active_set_path_gives_numpys_answer_tick_by_tick(pumas):
+    """`exact_allocation` (the scaled problem, its active-set solve and the unscaling in one
+    compiled call) against the same path in numpy, along the path of the test above (torque
+    limits at 10 %, squeeze and twist bounded): the same ticks answered, F to 1e-12 relative
+    (round-off: the two form J W Jᵀ in different orders), the multipliers to 1e-9."""
+    solver = compiled_kernel.load_active_set_solver()
+    if solver is None:
+        pytest.skip("no C compiler")
+    rig = pumas
+    scale = 0.1
+    setpoint, delta = np.array([10.0, 0.0]), np.array([5.0, 1.0])
+    numpy_path = rig.qp(scale=scale, num_internal=2, active_set_first=True, active_set_solver=solver.solve)
+    fused = rig.qp(scale=scale, num_internal=2, active_set_first=True, exact_allocation=solver.exact_allocation)
+    lower, upper = scale * rig.lower, scale * rig.upper
+    base = requests(rig, 1, seed=8)[0]
+    rng = np.random.default_rng(8)
+    phases = rng.uniform(0, 2 * np.pi, rig.q0.size)
+    warm = None
+    answered = 0
+    for t in range(80):
+        q = rig.q0 + 0.02 * np.sin(0.05 * t + phases)
+        J = rig.jacobian(q)
+        grasp, O = rig.geometry(q)
+        E, _ = internal_wrench_matrix(grasp, O, rig.rows)
+        excess = 0.6 + 0.6 * np.sin(np.pi * t / 40) ** 2
+        F_plus = base * excess / (torque_violation(J, minimum_effort_wrenches(J, rig.weights, base), lower, upper) + 1)
+        bands = dict(E=E, internal_lower=setpoint - delta, internal_upper=setpoint + delta)
+        F_ref, status_ref, info_ref = numpy_path.solve(J=J, F_plus=F_plus, warm_start=warm, **bands)
+        F, status, info = fused.solve(J=J, F_plus=F_plus, warm_start=warm, **bands)
+        assert status == status_ref and info.active_set_first == info_ref.active_set_first
+        np.testing.assert_allclose(F, F_ref, rtol=0, atol=1e-12 * np.abs(F_ref).max())
+        if status == AllocationStatus.EXACT:
+            np.testing.assert_allclose(info.y, info_ref.y, rtol=0, atol=1e-9 * np.abs(info_ref.y).max())
+            warm = (F_ref, info_ref.y)
+        answered += info.active_set_first
+    assert answered >= 40
+
+
 @pytest.mark.parametrize("rig_name", ["pumas", "planar"])
 def test_qp_effort_is_at_most_the_equal_split_and_any_random_feasible_split(rig_name, request):
     rig = request.getfixturevalue(rig_name)
