@@ -686,28 +686,25 @@ class CompiledExactAllocation:
         mN = m * N
         nt = len(torque_rows)
         rows = m + nt + k
-        self._function, self._sizes = function, (mN, n, m, nt, k)
-        self._eps = (float(eps_abs), float(eps_rel))
-        keep = lambda a, dtype=float: np.ascontiguousarray(a, dtype=dtype).copy()  # noqa: E731
-        self._constants = (keep(two_weights), keep(mask), keep(G), keep(torque_rows, np.intc))
+        size = mN + rows
+        self._function = function
+        # Every array the C function reads or writes, in its argument order, held here so their
+        # addresses stay valid: the constants (copies), the per-tick inputs (copied in by
+        # __call__), the scratch (P, A, q, D, y0, x, multipliers, work, flags) and the outputs.
         self._J, self._E = np.zeros((mN, n)), np.zeros((max(k, 1), mN))
         self._Gamma_N, self._l, self._u, self._y_warm = np.zeros(n), np.zeros(rows), np.zeros(rows), np.zeros(rows)
-        size = mN + rows
-        self._scratch = (
-            np.zeros(mN * mN), np.zeros(rows * mN), np.zeros(mN), np.zeros(mN), np.zeros(rows), np.zeros(mN),
-            np.zeros(rows), np.zeros(size * size + 2 * size),
-        )  # fmt: skip
-        self._flags = np.zeros(2 * rows, dtype=np.intc)
         self._F, self._y = np.zeros(mN), np.zeros(rows)
-        address = lambda a: a.ctypes.data  # noqa: E731
-        w2, mask, G, torque_rows = self._constants
+        inputs = [
+            self._J, np.array(two_weights, dtype=float), np.array(mask, dtype=float), np.array(G, dtype=float),
+            np.array(torque_rows, dtype=np.intc), self._E, self._Gamma_N, self._l, self._u, self._y_warm,
+        ]  # fmt: skip
+        scratch = [np.zeros(a) for a in (mN * mN, rows * mN, mN, mN, rows, mN, rows, size * size + 2 * size)]
+        scratch.append(np.zeros(2 * rows, dtype=np.intc))
+        self._arrays = inputs + scratch + [self._F, self._y]
         self._arguments = (
-            *self._sizes,
-            address(self._J), address(w2), address(mask), address(G), address(torque_rows), address(self._E),
-            address(self._Gamma_N), address(self._l), address(self._u), address(self._y_warm),
-            *self._eps,
-            *(address(a) for a in self._scratch[:7]), address(self._scratch[7]), address(self._flags),
-            address(self._F), address(self._y),
+            mN, n, m, nt, k,
+            *(a.ctypes.data for a in inputs), float(eps_abs), float(eps_rel),
+            *(a.ctypes.data for a in scratch), self._F.ctypes.data, self._y.ctypes.data,
         )  # fmt: skip
         self._has_internal = k > 0
 

@@ -264,16 +264,6 @@ class InternalWrenchMap:
         return np.array(E)
 
 
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise a × b of (k × 3) arrays, in scalar arithmetic (np.cross costs 15 times more here)."""
-    return np.array(
-        [
-            [a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0]
-            for (a0, a1, a2), (b0, b1, b2) in zip(a.tolist(), b.tolist())
-        ]
-    )
-
-
 def internal_wrench_matrix(
     grasp_points: np.ndarray,
     operational_point: np.ndarray,

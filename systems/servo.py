@@ -402,11 +402,14 @@ class OperationalSpaceServo(LeafSystemWithoutWitnesses):
         each pybind call costs ~2 µs, each Python attribute lookup a fraction of that."""
         tick = self._compiled.tick_into
         state, model, motion = self._state_port.Eval, self._model_port.Eval, self._desired_motion_port.Eval
-        outputs = [self._torque_index, self._force_index, self._status_index, self._null_space_index]
-        integral = self._integral_index
-        dynamics = self._dynamics_index
+        torque, force, status, null_space = (
+            self._torque_index,
+            self._force_index,
+            self._status_index,
+            self._null_space_index,
+        )
+        integral, dynamics = self._integral_index, self._dynamics_index
         scratch_integral, scratch_dynamics = self._compiled.scratch_integral, self._compiled.scratch_dynamics
-        torque, force, status, null_space = outputs
         if self._has_force:
             wrench, measured = self._desired_wrench_port.Eval, self._measured_wrench_port.Eval
         else:

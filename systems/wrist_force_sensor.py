@@ -28,7 +28,35 @@ def bodies_beyond(plant, joint) -> set:
     return carried
 
 
-class WristForceSensor(LeafSystemWithoutWitnesses):
+class _WristForceSensors(LeafSystemWithoutWitnesses):
+    """The reaction and pose inputs and the stacked wrench output shared by both sensor systems."""
+
+    def __init__(self, geometries, output_name):
+        super().__init__()
+        self._geometries = geometries
+        self._reaction_port = self.DeclareAbstractInputPort("reaction_forces", AbstractValue.Make([SpatialForce()]))
+        self._poses_port = self.DeclareAbstractInputPort("body_poses", AbstractValue.Make([RigidTransform()]))
+        self.DeclareVectorOutputPort(output_name, BasicVector(6 * len(geometries)), self._calc)
+
+    def get_reaction_forces_input_port(self):
+        return self._reaction_port
+
+    def get_body_poses_input_port(self):
+        return self._poses_port
+
+    def _connect(self, builder, plant):
+        builder.Connect(plant.get_reaction_forces_output_port(), self.get_reaction_forces_input_port())
+        builder.Connect(plant.get_body_poses_output_port(), self.get_body_poses_input_port())
+        return self
+
+    def _calc(self, context, output):
+        # The plant's lists are converted to Python once per evaluation, for every sensor here.
+        reactions = self._reaction_port.Eval(context)
+        poses = self._poses_port.Eval(context)
+        output.SetFromVector([value for g in self._geometries for value in g.wrench(reactions, poses)])
+
+
+class WristForceSensor(_WristForceSensors):
     """The wrench a tool exerts on its environment, measured at the wrist of the simulated plant.
 
     .. pydrake_system::
@@ -56,47 +84,21 @@ class WristForceSensor(LeafSystemWithoutWitnesses):
     """
 
     def __init__(self, *, plant, sensor_joint, frame, offset):
-        super().__init__()
-        self._declare(plant, [_SensorGeometry(plant, sensor_joint, frame, offset)], "measured_wrench")
-
-    def _declare(self, plant, geometries, output_name):
-        self._geometries = geometries
-        self._tool_mass = geometries[0].tool_mass
-        self._reaction_port = self.DeclareAbstractInputPort("reaction_forces", AbstractValue.Make([SpatialForce()]))
-        self._poses_port = self.DeclareAbstractInputPort("body_poses", AbstractValue.Make([RigidTransform()]))
-        self.DeclareVectorOutputPort(output_name, BasicVector(6 * len(geometries)), self._calc)
+        super().__init__([_SensorGeometry(plant, sensor_joint, frame, offset)], "measured_wrench")
 
     @property
     def tool_mass(self) -> float:
-        return self._tool_mass
-
-    def get_reaction_forces_input_port(self):
-        return self._reaction_port
-
-    def get_body_poses_input_port(self):
-        return self._poses_port
+        return self._geometries[0].tool_mass
 
     @staticmethod
     def AddToBuilder(*, builder, plant, sensor_joint, frame, offset):
         """Adds the sensor and connects it to `plant`'s reaction forces and body poses."""
         sensor = builder.AddSystem(WristForceSensor(plant=plant, sensor_joint=sensor_joint, frame=frame, offset=offset))
         sensor.set_name(f"wrist_sensor_{sensor_joint.name()}")
-        builder.Connect(plant.get_reaction_forces_output_port(), sensor.get_reaction_forces_input_port())
-        builder.Connect(plant.get_body_poses_output_port(), sensor.get_body_poses_input_port())
-        return sensor
-
-    def _calc(self, context, output):
-        # The plant's lists are converted to Python once per evaluation, for every sensor here.
-        reactions = self._reaction_port.Eval(context)
-        poses = self._poses_port.Eval(context)
-        geometries = self._geometries
-        if len(geometries) == 1:
-            output.SetFromVector(geometries[0].wrench(reactions, poses))
-        else:
-            output.SetFromVector([value for g in geometries for value in g.wrench(reactions, poses)])
+        return sensor._connect(builder, plant)
 
 
-class WristForceSensors(WristForceSensor):
+class WristForceSensors(_WristForceSensors):
     """Several `WristForceSensor`s in one system: `measured_wrenches`, 6 per sensor, stacked.
 
     .. pydrake_system::
@@ -118,11 +120,10 @@ class WristForceSensors(WristForceSensor):
     """
 
     def __init__(self, *, plant, sensors):
-        LeafSystemWithoutWitnesses.__init__(self)
         if not sensors:
             raise ValueError("WristForceSensors needs at least one sensor")
         geometries = [_SensorGeometry(plant, joint, frame, offset) for joint, frame, offset in sensors]
-        self._declare(plant, geometries, "measured_wrenches")
+        super().__init__(geometries, "measured_wrenches")
 
     @property
     def tool_masses(self) -> list[float]:
@@ -131,10 +132,7 @@ class WristForceSensors(WristForceSensor):
     @staticmethod
     def AddToBuilder(*, builder, plant, sensors):
         """Adds the sensors and connects them to `plant`'s reaction forces and body poses."""
-        system = builder.AddSystem(WristForceSensors(plant=plant, sensors=sensors))
-        builder.Connect(plant.get_reaction_forces_output_port(), system.get_reaction_forces_input_port())
-        builder.Connect(plant.get_body_poses_output_port(), system.get_body_poses_input_port())
-        return system
+        return builder.AddSystem(WristForceSensors(plant=plant, sensors=sensors))._connect(builder, plant)
 
 
 class _SensorGeometry:

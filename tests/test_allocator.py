@@ -521,30 +521,38 @@ def test_qp_with_an_active_internal_bound_holds_it_and_satisfies_kkt(pumas):
         assert active[-2:].all()
 
 
+# Torque limits of the active-set path below, as a fraction of the arms' own.
+PATH_TORQUE_SCALE = 0.1
+
+
+def active_set_path(rig, ticks: int = 80):
+    """(J, F⊕, bands) at consecutive ticks along a path, as in a control loop: F⊕ from well within
+    the limits (scaled by PATH_TORQUE_SCALE) to 20 % beyond them (the closed form's worst joint)
+    and back, with the squeeze and twist bounded."""
+    setpoint, delta = np.array([10.0, 0.0]), np.array([5.0, 1.0])
+    lower, upper = PATH_TORQUE_SCALE * rig.lower, PATH_TORQUE_SCALE * rig.upper
+    base = requests(rig, 1, seed=8)[0]
+    phases = np.random.default_rng(8).uniform(0, 2 * np.pi, rig.q0.size)
+    for t in range(ticks):
+        q = rig.q0 + 0.02 * np.sin(0.05 * t + phases)
+        J = rig.jacobian(q)
+        grasp, O = rig.geometry(q)
+        E, _ = internal_wrench_matrix(grasp, O, rig.rows)
+        excess = 0.6 + 0.6 * np.sin(np.pi * t / 40) ** 2
+        F_plus = base * excess / (torque_violation(J, minimum_effort_wrenches(J, rig.weights, base), lower, upper) + 1)
+        yield J, F_plus, dict(E=E, internal_lower=setpoint - delta, internal_upper=setpoint + delta)
+
+
 def test_active_set_first_gives_osqps_answer_and_yields_when_the_active_set_changes(pumas):
     """Consecutive ticks along a path, as in a control loop, with torque limits at 10 % and the
     squeeze and twist bounded: the closed-form solve on the last tick's active set, verified
     against the KKT conditions, answers where the active set stays, and OSQP where it changes."""
     rig = pumas
-    scale = 0.1
-    setpoint, delta = np.array([10.0, 0.0]), np.array([5.0, 1.0])
-    fast = rig.qp(scale=scale, num_internal=2, active_set_first=True)
-    plain = rig.qp(scale=scale, num_internal=2)
-    lower, upper = scale * rig.lower, scale * rig.upper
-    base = requests(rig, 1, seed=8)[0]
-    rng = np.random.default_rng(8)
-    phases = rng.uniform(0, 2 * np.pi, rig.q0.size)
+    fast = rig.qp(scale=PATH_TORQUE_SCALE, num_internal=2, active_set_first=True)
+    plain = rig.qp(scale=PATH_TORQUE_SCALE, num_internal=2)
     warm = warm_plain = None
     hits = osqp_ticks = active_torque_ticks = 0
-    for t in range(80):
-        q = rig.q0 + 0.02 * np.sin(0.05 * t + phases)
-        J = rig.jacobian(q)
-        grasp, O = rig.geometry(q)
-        E, _ = internal_wrench_matrix(grasp, O, rig.rows)
-        # From well within the limits to 20 % beyond them (the closed form's worst joint) and back.
-        excess = 0.6 + 0.6 * np.sin(np.pi * t / 40) ** 2
-        F_plus = base * excess / (torque_violation(J, minimum_effort_wrenches(J, rig.weights, base), lower, upper) + 1)
-        bands = dict(E=E, internal_lower=setpoint - delta, internal_upper=setpoint + delta)
+    for J, F_plus, bands in active_set_path(rig):
         F_ref, status_ref, info_ref = plain.solve(J=J, F_plus=F_plus, warm_start=warm_plain, **bands)
         F, status, info = fast.solve(J=J, F_plus=F_plus, warm_start=warm, **bands)
         if info.active_set_first:
@@ -576,24 +584,12 @@ def test_the_compiled_active_set_path_gives_numpys_answer_tick_by_tick(pumas):
     if solver is None:
         pytest.skip("no C compiler")
     rig = pumas
-    scale = 0.1
-    setpoint, delta = np.array([10.0, 0.0]), np.array([5.0, 1.0])
-    numpy_path = rig.qp(scale=scale, num_internal=2, active_set_first=True, active_set_solver=solver.solve)
-    fused = rig.qp(scale=scale, num_internal=2, active_set_first=True, exact_allocation=solver.exact_allocation)
-    lower, upper = scale * rig.lower, scale * rig.upper
-    base = requests(rig, 1, seed=8)[0]
-    rng = np.random.default_rng(8)
-    phases = rng.uniform(0, 2 * np.pi, rig.q0.size)
+    settings = dict(scale=PATH_TORQUE_SCALE, num_internal=2, active_set_first=True)
+    numpy_path = rig.qp(**settings, active_set_solver=solver.solve)
+    fused = rig.qp(**settings, exact_allocation=solver.exact_allocation)
     warm = None
     answered = 0
-    for t in range(80):
-        q = rig.q0 + 0.02 * np.sin(0.05 * t + phases)
-        J = rig.jacobian(q)
-        grasp, O = rig.geometry(q)
-        E, _ = internal_wrench_matrix(grasp, O, rig.rows)
-        excess = 0.6 + 0.6 * np.sin(np.pi * t / 40) ** 2
-        F_plus = base * excess / (torque_violation(J, minimum_effort_wrenches(J, rig.weights, base), lower, upper) + 1)
-        bands = dict(E=E, internal_lower=setpoint - delta, internal_upper=setpoint + delta)
+    for J, F_plus, bands in active_set_path(rig):
         F_ref, status_ref, info_ref = numpy_path.solve(J=J, F_plus=F_plus, warm_start=warm, **bands)
         F, status, info = fused.solve(J=J, F_plus=F_plus, warm_start=warm, **bands)
         assert status == status_ref and info.active_set_first == info_ref.active_set_first

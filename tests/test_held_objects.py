@@ -191,29 +191,45 @@ def test_effort_limits_stage_reports_the_torque_the_plant_receives():
                 assert int(dut.get_output_port(1).Eval(context)[0]) == expected_bits
 
 
-def test_one_system_of_grasp_sensors_gives_each_single_sensors_wrench_to_the_bit():
-    """WristForceSensors reads the plant's lists once for every grasp; each of its wrenches is
-    the one a lone WristForceSensor of that joint, frame and offset gives, at a mid-motion state."""
-    from pydrake.systems.analysis import Simulator
+def _grasp_sensor_station():
+    """dual_puma_object's simulated plant in a new builder, and each grasp's wrist sensor as
+    (sensor joint, frame, offset)."""
     from pydrake.systems.framework import DiagramBuilder
 
     from opspace.diagrams.builder import AddScenarioPlant, operational_frames
     from opspace.systems.operational_frames import resolve_frame
-    from opspace.systems.wrist_force_sensor import WristForceSensor, WristForceSensors
 
-    scenario = load_scenario("dual_puma_object", ["duration=0.3"])
+    scenario = load_scenario("dual_puma_object")
     builder = DiagramBuilder()
     station = AddScenarioPlant(builder, scenario)
     plant = station.plant
-    sensors = []
-    for frame_config, robot_config, instance in zip(operational_frames(scenario), scenario.robots, station.robots):
-        sensors.append(
-            (
-                plant.GetJointByName(robot_config.wrist_sensor_joint, instance),
-                resolve_frame(plant, frame_config.frame, plant.GetModelInstanceName(instance)),
-                frame_config.offset,
-            )
+    sensors = [
+        (
+            plant.GetJointByName(robot_config.wrist_sensor_joint, instance),
+            resolve_frame(plant, frame_config.frame, plant.GetModelInstanceName(instance)),
+            frame_config.offset,
         )
+        for frame_config, robot_config, instance in zip(operational_frames(scenario), scenario.robots, station.robots)
+    ]
+    return builder, plant, sensors
+
+
+def _after_holding(builder, seconds=0.3):
+    """The root context after `seconds` of the unactuated arms holding the object under gravity
+    (non-zero reactions at every sensor)."""
+    from pydrake.systems.analysis import Simulator
+
+    simulator = Simulator(builder.Build())
+    simulator.AdvanceTo(seconds)
+    return simulator.get_context()
+
+
+def test_one_system_of_grasp_sensors_gives_each_single_sensors_wrench_to_the_bit():
+    """WristForceSensors reads the plant's lists once for every grasp; each of its wrenches is
+    the one a lone WristForceSensor of that joint, frame and offset gives."""
+    from opspace.systems.wrist_force_sensor import WristForceSensor, WristForceSensors
+
+    builder, plant, sensors = _grasp_sensor_station()
     together = WristForceSensors.AddToBuilder(builder=builder, plant=plant, sensors=sensors)
     alone = [
         WristForceSensor.AddToBuilder(builder=builder, plant=plant, sensor_joint=j, frame=f, offset=o)
@@ -221,10 +237,7 @@ def test_one_system_of_grasp_sensors_gives_each_single_sensors_wrench_to_the_bit
     ]
     for k, sensor in enumerate(alone):
         sensor.set_name(f"alone_{k}")  # the robots' sensor joints share a name
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    simulator.AdvanceTo(0.3)  # the arms hold the object under gravity: non-zero reactions
-    root = simulator.get_context()
+    root = _after_holding(builder)
     stacked = together.get_output_port().Eval(together.GetMyContextFromRoot(root))
     singles = np.concatenate([s.get_output_port().Eval(s.GetMyContextFromRoot(root)) for s in alone])
     assert np.linalg.norm(singles) > 1.0
@@ -237,33 +250,19 @@ def test_a_wrist_sensor_agrees_with_drakes_spatial_algebra():
     world (SpatialForce.Rotate) and shifted to O (SpatialForce.Shift), plus each carried
     body's weight shifted from its centre of mass; to 1e-12 relative (round-off)."""
     from pydrake.multibody.math import SpatialForce
-    from pydrake.systems.analysis import Simulator
-    from pydrake.systems.framework import DiagramBuilder
 
-    from opspace.diagrams.builder import AddScenarioPlant, operational_frames
-    from opspace.systems.operational_frames import resolve_frame
     from opspace.systems.wrist_force_sensor import WristForceSensor, bodies_beyond
 
-    scenario = load_scenario("dual_puma_object", ["duration=0.3"])
-    builder = DiagramBuilder()
-    station = AddScenarioPlant(builder, scenario)
-    plant = station.plant
-    frame_config, robot_config, instance = operational_frames(scenario)[0], scenario.robots[0], station.robots[0]
-    joint = plant.GetJointByName(robot_config.wrist_sensor_joint, instance)
-    frame = resolve_frame(plant, frame_config.frame, plant.GetModelInstanceName(instance))
-    sensor = WristForceSensor.AddToBuilder(
-        builder=builder, plant=plant, sensor_joint=joint, frame=frame, offset=frame_config.offset
-    )
-    diagram = builder.Build()
-    simulator = Simulator(diagram)
-    simulator.AdvanceTo(0.3)
-    root = simulator.get_context()
+    builder, plant, sensors = _grasp_sensor_station()
+    joint, frame, offset = sensors[0]
+    sensor = WristForceSensor.AddToBuilder(builder=builder, plant=plant, sensor_joint=joint, frame=frame, offset=offset)
+    root = _after_holding(builder)
     measured = sensor.get_output_port().Eval(sensor.GetMyContextFromRoot(root))
 
     context = plant.GetMyContextFromRoot(root)
     reaction = plant.get_reaction_forces_output_port().Eval(context)[int(joint.index())]
     X_WJc = plant.CalcRelativeTransform(context, plant.world_frame(), joint.frame_on_child())
-    p_WO = plant.CalcPointsPositions(context, frame, np.reshape(frame_config.offset, (3, 1)), plant.world_frame())[:, 0]
+    p_WO = plant.CalcPointsPositions(context, frame, np.reshape(offset, (3, 1)), plant.world_frame())[:, 0]
     total = reaction.Rotate(X_WJc.rotation()).Shift(p_WO - X_WJc.translation())
     g = plant.gravity_field().gravity_vector()
     for index in bodies_beyond(plant, joint):
